@@ -1,0 +1,102 @@
+"""Pinhole cameras rendered by PyBullet, and the light sources that shade their images."""
+
+from __future__ import annotations
+
+import math
+import pkgutil
+
+import numpy as np
+import pybullet as p
+from scipy.spatial.transform import Rotation
+
+from ..errors import ConfigError
+
+_EGL: dict[int, bool] = {}
+
+
+def egl_available(client: int) -> bool:
+    """Load PyBullet's EGL renderer plugin once per client; False where it cannot run."""
+    if client not in _EGL:
+        loader = pkgutil.get_loader("eglRenderer")
+        plugin = p.loadPlugin(loader.get_filename(), "_eglRendererPlugin", physicsClientId=client) if loader else -1
+        _EGL[client] = plugin >= 0
+    return _EGL[client]
+
+
+class Camera:
+    """Intrinsics from the vertical field of view, extrinsics from position/target/up (mm)."""
+
+    def __init__(self, client: int, name: str, cfg, rng: np.random.Generator):
+        key = f"cell.cameras.{name}"
+        if cfg.encoding not in ("jpeg", "png"):
+            raise ConfigError(f"{key}.encoding", f"got {cfg.encoding!r}, expected jpeg or png")
+        if cfg.renderer not in ("tiny", "egl"):
+            raise ConfigError(f"{key}.renderer", f"got {cfg.renderer!r}, expected tiny or egl")
+        if cfg.width <= 0 or cfg.height <= 0:
+            raise ConfigError(f"{key}.width", "expected a positive image size")
+        self.client, self.name, self.cfg, self.rng = client, name, cfg, rng
+        self.width, self.height = cfg.width, cfg.height
+        fy = cfg.height / 2 / math.tan(math.radians(cfg.fov_y) / 2)
+        self.K = np.array([[fy, 0, cfg.width / 2], [0, fy, cfg.height / 2], [0, 0, 1]])
+        self.view = p.computeViewMatrix(cfg.position, cfg.target, cfg.up, physicsClientId=client)
+        self.proj = p.computeProjectionMatrixFOV(cfg.fov_y, cfg.width / cfg.height, cfg.near, cfg.far,
+                                                 physicsClientId=client)
+        self.renderer = p.ER_TINY_RENDERER
+        if cfg.renderer == "egl" and egl_available(client):
+            self.renderer = p.ER_BULLET_HARDWARE_OPENGL
+        # world -> camera (OpenCV: x right, y down, z forward), from the OpenGL view matrix
+        gl = np.array(self.view).reshape(4, 4).T
+        self.world_to_cam = np.diag([1.0, -1.0, -1.0, 1.0]) @ gl
+        cam_to_world = np.linalg.inv(self.world_to_cam)
+        self._pose = (cam_to_world[:3, 3].copy(), Rotation.from_matrix(cam_to_world[:3, :3]).as_quat())
+
+    def pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """Camera optical frame (x right, y down, z forward) in the world: position (mm), xyzw."""
+        return self._pose
+
+    def project(self, points_mm: np.ndarray) -> np.ndarray:
+        """Pixel coordinates (n, 2) of world points (n, 3)."""
+        pts = np.c_[np.asarray(points_mm, float), np.ones(len(points_mm))] @ self.world_to_cam.T
+        uv = pts[:, :3] @ self.K.T
+        return uv[:, :2] / uv[:, 2:3]
+
+    def render(self, lights: dict[str, "Light"]) -> np.ndarray:
+        """An RGB image (H, W, 3) uint8 lit by the cell's lights."""
+        shading = combine_lights(lights)
+        _, _, rgba, _, _ = p.getCameraImage(self.width, self.height, self.view, self.proj,
+                                            renderer=self.renderer, shadow=0, **shading,
+                                            physicsClientId=self.client)
+        img = np.asarray(rgba, dtype=np.uint8).reshape(self.height, self.width, 4)[:, :, :3]
+        if self.renderer != p.ER_TINY_RENDERER:  # the OpenGL path ignores light parameters
+            img = np.clip(img * min(1.0, shading["lightDiffuseCoeff"] + shading["lightAmbientCoeff"]), 0, 255)
+        if self.cfg.noise_std > 0:
+            img = img + self.rng.normal(0.0, self.cfg.noise_std, img.shape)
+        return np.clip(img, 0, 255).astype(np.uint8)
+
+
+class Light:
+    def __init__(self, name: str, cfg):
+        self.name = name
+        self.direction = np.asarray(cfg.direction, float)
+        if np.linalg.norm(self.direction) == 0:
+            raise ConfigError(f"cell.lights.{name}.direction", "expected a non-zero vector")
+        self.intensity = float(cfg.intensity)
+
+    def set(self, intensity: float) -> None:
+        self.intensity = max(0.0, float(intensity))
+
+
+def combine_lights(lights: dict[str, Light]) -> dict:
+    """TinyRenderer shades with one directional light: sum the intensities, average the
+    directions weighted by intensity. Intensity 0 everywhere renders black."""
+    total = sum(l.intensity for l in lights.values())
+    if total <= 0:
+        return dict(lightDirection=[0, 0, 1], lightAmbientCoeff=0.0, lightDiffuseCoeff=0.0,
+                    lightSpecularCoeff=0.0)
+    direction = sum(l.intensity * l.direction / np.linalg.norm(l.direction) for l in lights.values())
+    if np.linalg.norm(direction) < 1e-9:
+        direction = np.array([0.0, 0.0, 1.0])
+    return dict(lightDirection=list(direction / np.linalg.norm(direction) * 1000.0),
+                lightColor=[1.0, 1.0, 1.0], lightDistance=1000.0,
+                lightAmbientCoeff=0.35 * min(total, 2.0), lightDiffuseCoeff=0.6 * min(total, 2.0),
+                lightSpecularCoeff=0.05 * min(total, 2.0))

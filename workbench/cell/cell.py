@@ -1,0 +1,144 @@
+"""The assembly cell: one PyBullet DIRECT world with manipulators, parts, cameras and lights."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pybullet as p
+from omegaconf import OmegaConf
+
+from ..errors import ConfigError
+from .camera import Camera, Light
+from .geometry import BodySpec, Shape, create_body
+from .manipulator import Manipulator
+from .parts import build_part
+
+
+class Part:
+    def __init__(self, client: int, spec: BodySpec, cfg, table_top: float):
+        self.client, self.spec, self.cfg, self.name = client, spec, cfg, spec.name
+        self.table_top = table_top
+        self.body = create_body(client, spec, (0, 0, 0))
+        self.place(cfg.position, cfg.yaw)
+
+    def place(self, xy, yaw_deg: float) -> None:
+        """Put the part at rest on the table at (x, y) mm, rotated yaw_deg about z."""
+        z = self.table_top + self.spec.extra["bottom_offset"]
+        orn = p.getQuaternionFromEuler((0, 0, math.radians(yaw_deg)))
+        p.resetBasePositionAndOrientation(self.body, (xy[0], xy[1], z), orn, physicsClientId=self.client)
+        p.resetBaseVelocity(self.body, (0, 0, 0), (0, 0, 0), physicsClientId=self.client)
+
+    def pose(self) -> tuple[tuple, tuple]:
+        return p.getBasePositionAndOrientation(self.body, physicsClientId=self.client)
+
+    def yaw(self) -> float:
+        return math.degrees(p.getEulerFromQuaternion(self.pose()[1])[2])
+
+    @property
+    def top(self) -> float:
+        """Height (mm) of the part's top face, from its current pose."""
+        return self.pose()[0][2] - self.spec.extra["bottom_offset"] + self.spec.extra["height"]
+
+
+class Cell:
+    """Build from the ``physics`` and ``cell`` config nodes; ``seed`` drives every random choice."""
+
+    def __init__(self, physics, cell, seed: int = 0):
+        # plain dataclasses from here on: DictConfig attribute access is too slow for the step loop
+        physics, cell = (OmegaConf.to_object(c) if OmegaConf.is_config(c) else c for c in (physics, cell))
+        self.physics, self.cfg = physics, cell
+        if not 0 < physics.dt <= 0.01:
+            raise ConfigError("physics.dt", f"got {physics.dt}, expected 0 < dt <= 0.01 s")
+        self.rng = np.random.default_rng(seed)
+        self.client = p.connect(p.DIRECT)
+        c = self.client
+        p.setPhysicsEngineParameter(fixedTimeStep=physics.dt, numSolverIterations=physics.solver_iterations,
+                                    erp=physics.erp, contactERP=physics.erp, frictionERP=physics.erp,
+                                    enableConeFriction=1, deterministicOverlappingPairs=1,
+                                    physicsClientId=c)
+        p.setGravity(0, 0, -physics.gravity, physicsClientId=c)
+        self.dt = physics.dt
+        self.step_count = 0
+        tx, ty, tz = cell.table_size
+        table = BodySpec("table", (Shape("box", (tx / 2, ty / 2, tz / 2), color=(0.85, 0.85, 0.8, 1.0)),),
+                         friction=0.5)
+        self.table = create_body(c, table, (0, 0, -tz / 2))
+        self.table_spec = table
+        self.table_top = 0.0
+        self.manipulators = {name: Manipulator(c, name, m, physics.dt, physics.gravity)
+                             for name, m in cell.manipulators.items()}
+        self.parts: dict[str, Part] = {}
+        for name, node in cell.parts.items():
+            spec, part_cfg = build_part(name, node)
+            self.parts[name] = Part(c, spec, part_cfg, self.table_top)
+        for m in self.manipulators.values():
+            if m.gripper is not None:
+                m.gripper.parts = {n: part.body for n, part in self.parts.items() if part.spec.mass > 0}
+        self.lights = {name: Light(name, l) for name, l in cell.lights.items()}
+        self.cameras = {name: Camera(c, name, cam, np.random.default_rng([seed, i]))
+                        for i, (name, cam) in enumerate(cell.cameras.items())}
+        for body in [self.table] + [part.body for part in self.parts.values()]:
+            p.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_DISABLE_SLEEPING, physicsClientId=c)
+
+    @property
+    def time(self) -> float:
+        return self.step_count * self.dt
+
+    def step(self) -> None:
+        for m in self.manipulators.values():
+            m.apply_controls()
+        p.stepSimulation(physicsClientId=self.client)
+        for m in self.manipulators.values():
+            m.after_step()
+        self.step_count += 1
+
+    def settle(self, seconds: float) -> None:
+        for _ in range(int(round(seconds / self.dt))):
+            self.step()
+
+    # -- state snapshots for the recorder ------------------------------------------------------
+    def frames(self) -> list[tuple[str, tuple, tuple]]:
+        """(frame, position mm, quaternion xyzw) of every body and link, in the world."""
+        out = [(name, *part.pose()) for name, part in self.parts.items()]
+        for m in self.manipulators.values():
+            out += m.link_poses()
+        for name, cam in self.cameras.items():
+            pos, rot = cam.pose()
+            out.append((f"camera/{name}", tuple(pos), tuple(rot)))
+        return out
+
+    def joint_states(self) -> list[tuple[str, float, float, float]]:
+        return [js for m in self.manipulators.values() for js in m.joint_states()]
+
+    def io(self) -> dict:
+        state: dict = {}
+        for m in self.manipulators.values():
+            if m.gripper is not None:
+                state[m.gripper.cfg.name] = {"closed": m.gripper.closed, "width": m.gripper.width() * 1e-3,
+                                             "holding": m.gripper.grasped or ""}
+        state["lights"] = {name: light.intensity for name, light in self.lights.items()}
+        return state
+
+    def sensors(self):
+        return [m.sensor for m in self.manipulators.values() if m.sensor is not None]
+
+    def scene(self) -> list[tuple[str, tuple[Shape, ...]]]:
+        """(frame, shapes in that frame) of everything drawn: table, parts, manipulator links."""
+        out = [("table", self.table_spec.shapes)]
+        out += [(name, part.spec.shapes) for name, part in self.parts.items()]
+        for m in self.manipulators.values():
+            out += [(link.frame, link.shapes) for link in m.links]
+        return out
+
+    def close(self) -> None:
+        if self.client is not None and p.isConnected(self.client):
+            p.disconnect(self.client)
+        self.client = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+

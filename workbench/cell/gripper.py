@@ -1,0 +1,79 @@
+"""Parallel gripper on a manipulator's palm: two servoed fingers plus a grasp constraint.
+
+Closing drives both fingers inwards with a capped force (the grip force). Once both fingers touch
+the same part, a fixed constraint holds it to the palm at the pose it was grasped in: friction
+grasps in Bullet slip under insertion loads, a real gripper's do not. Opening removes it.
+"""
+
+from __future__ import annotations
+
+import math
+
+import pybullet as p
+
+
+class Gripper:
+    def __init__(self, manipulator, cfg, effective_masses: list[float]):
+        self.m, self.cfg = manipulator, cfg
+        self.k = cfg.grip_force / 1.0  # reaches the grip force 1 mm before closing fully
+        self.d = [2.0 * math.sqrt(self.k * m) for m in effective_masses]
+        self.closed = False
+        self.grasped: str | None = None
+        self._constraint = None
+        self.parts: dict[str, int] = {}  # name -> body, set by the cell
+        self._ref = [cfg.stroke] * 2
+
+    def close(self) -> None:
+        self.closed = True
+
+    def open(self) -> None:
+        self.closed = False
+        if self._constraint is not None:
+            p.removeConstraint(self._constraint, physicsClientId=self.m.client)
+            self._constraint, self.grasped = None, None
+
+    @property
+    def done(self) -> bool:
+        q, _ = self.m.joint_positions()
+        fingers = q[len(self.m.servos):]
+        if self.closed:
+            return self.grasped is not None or max(fingers) < 0.05
+        return min(fingers) > self.cfg.stroke - 0.05
+
+    def width(self) -> float:
+        """Distance between the finger faces, mm."""
+        q, _ = self.m.joint_positions()
+        return float(sum(q[len(self.m.servos):]))
+
+    def update(self, q, qd, ff) -> list[float]:
+        target = -1.0 if self.closed else self.cfg.stroke
+        step = self.cfg.max_velocity * self.m.dt
+        forces = []
+        for i in range(2):
+            self._ref[i] += max(-step, min(step, target - self._ref[i]))
+            f = self.k * (self._ref[i] - q[i]) - self.d[i] * qd[i] + ff[i]
+            forces.append(max(-self.cfg.grip_force, min(self.cfg.grip_force, f)))
+        return forces
+
+    def after_step(self) -> None:
+        if not self.closed or self._constraint is not None:
+            return
+        for name, body in self.parts.items():
+            touching = [p.getContactPoints(self.m.body, body, linkIndexA=f, physicsClientId=self.m.client)
+                        for f in self.m.finger_links]
+            if all(touching):
+                self._attach(name, body)
+                return
+
+    def _attach(self, name: str, body: int) -> None:
+        c = self.m.client
+        palm = p.getLinkState(self.m.body, self.m.palm_link, computeForwardKinematics=1, physicsClientId=c)
+        part_pos, part_orn = p.getBasePositionAndOrientation(body, physicsClientId=c)
+        inv_pos, inv_orn = p.invertTransform(palm[4], palm[5])
+        rel_pos, rel_orn = p.multiplyTransforms(inv_pos, inv_orn, part_pos, part_orn)
+        self._constraint = p.createConstraint(
+            self.m.body, self.m.palm_link, body, -1, p.JOINT_FIXED, (0, 0, 0),
+            parentFramePosition=rel_pos, childFramePosition=(0, 0, 0),
+            parentFrameOrientation=rel_orn, childFrameOrientation=(0, 0, 0, 1), physicsClientId=c)
+        p.changeConstraint(self._constraint, maxForce=1e7, physicsClientId=c)
+        self.grasped = name

@@ -1,0 +1,194 @@
+"""A manipulator: a serial chain of servoed axes, optionally ending in an F/T sensor and a gripper.
+
+Built as one PyBullet multibody from a ``ManipulatorConfig``. The chain's carriages have no
+collision shapes (they stand for guide rails); the palm and fingers collide.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pybullet as p
+
+from ..errors import ConfigError
+from .geometry import IDENTITY, Shape
+from .sensors import ForceTorqueSensor
+from .servo import AxisServo
+
+AXIS_TYPES = {"prismatic": p.JOINT_PRISMATIC, "revolute": p.JOINT_REVOLUTE}
+
+
+@dataclass
+class Link:
+    frame: str  # /tf child frame name
+    index: int  # PyBullet link index
+    shapes: tuple[Shape, ...]
+
+
+class Manipulator:
+    def __init__(self, client: int, name: str, cfg, dt: float, gravity: float):
+        self.client, self.name, self.cfg, self.dt = client, name, cfg, dt
+        if not cfg.axes:
+            raise ConfigError(f"cell.manipulators.{name}.axes", "expected at least one axis")
+        self.links: list[Link] = []
+        masses, cols, vis, pos, parents, types, axes = [], [], [], [], [], [], []
+
+        def add(frame, shapes, mass, position, parent, jtype, axis, collide):
+            self.links.append(Link(frame, len(self.links), tuple(shapes)))
+            masses.append(mass)
+            cols.append(shapes[0].collision(client) if collide else -1)
+            vis.append(shapes[0].visual(client))
+            pos.append(position)
+            parents.append(parent)
+            types.append(jtype)
+            axes.append(axis)
+            return len(self.links)  # parent index of the next link (0 = base)
+
+        parent = 0
+        for axis_name, a in cfg.axes.items():
+            key = f"cell.manipulators.{name}.axes.{axis_name}"
+            if a.type not in AXIS_TYPES:
+                raise ConfigError(f"{key}.type", f"got {a.type!r}, expected prismatic or revolute")
+            if a.limits[0] > a.limits[1]:
+                raise ConfigError(f"{key}.limits", f"got {list(a.limits)}, expected [lower, upper]")
+            box = Shape("box", tuple(s / 2 for s in a.size), color=tuple(a.color))
+            parent = add(f"{name}/{axis_name}", [box], a.mass, tuple(a.offset), parent,
+                         AXIS_TYPES[a.type], tuple(a.axis), collide=False)
+        self.axis_names = list(cfg.axes)
+        self.sensor_link = self.palm_link = None
+        self.finger_links: list[int] = []
+        g = cfg.gripper
+        if g is not None or cfg.ft_sensor is not None:
+            palm = g.palm_size if g is not None else [20.0, 20.0, 8.0]
+            palm_mass = g.mass if g is not None else 0.1
+            last = cfg.axes[self.axis_names[-1]]
+            shape = Shape("box", tuple(s / 2 for s in palm), color=(0.25, 0.25, 0.28, 1.0))
+            # The sensor joint is fixed; its parent is the last axis link, never link 0 (a fixed
+            # joint under link 0 gets no contact response in PyBullet).
+            parent = add(f"{name}/palm", [shape], palm_mass,
+                         (0.0, 0.0, -(last.size[2] + palm[2]) / 2), parent, p.JOINT_FIXED,
+                         (0, 0, 1), collide=True)
+            self.palm_link = parent - 1
+        if g is not None:
+            fx, fy, fz = g.finger_size
+            for side, sign in (("finger_left", 1.0), ("finger_right", -1.0)):
+                shape = Shape("box", (fx / 2, fy / 2, fz / 2), color=(0.15, 0.15, 0.15, 1.0))
+                add(f"{name}/{side}", [shape], g.mass, (0.0, sign * fy / 2, -(g.palm_size[2] + fz) / 2),
+                    self.palm_link + 1, p.JOINT_PRISMATIC, (0.0, sign, 0.0), collide=True)
+                self.finger_links.append(len(self.links) - 1)
+        n = len(self.links)
+        self.body = p.createMultiBody(
+            baseMass=0.0, baseCollisionShapeIndex=-1, baseVisualShapeIndex=-1,
+            basePosition=tuple(cfg.base), linkMasses=masses, linkCollisionShapeIndices=cols,
+            linkVisualShapeIndices=vis, linkPositions=pos, linkOrientations=[IDENTITY] * n,
+            linkInertialFramePositions=[(0, 0, 0)] * n, linkInertialFrameOrientations=[IDENTITY] * n,
+            linkParentIndices=parents, linkJointTypes=types, linkJointAxis=axes,
+            physicsClientId=client)
+        self.dof = [i for i, t in enumerate(types) if t != p.JOINT_FIXED]
+        for i in range(n):
+            p.changeDynamics(self.body, i, maxJointVelocity=1e5, lateralFriction=1.0,
+                             restitution=0.0, linearDamping=0.0, angularDamping=0.0,
+                             physicsClientId=client)
+        p.setJointMotorControlArray(self.body, self.dof, p.VELOCITY_CONTROL,
+                                    forces=[0.0] * len(self.dof), physicsClientId=client)
+        home = [a.home * (np.pi / 180 if a.type == "revolute" else 1.0) for a in cfg.axes.values()]
+        home += [g.stroke] * len(self.finger_links) if g is not None else []
+        for j, q in zip(self.dof, home):
+            p.resetJointState(self.body, j, q, physicsClientId=client)
+        mass_matrix = np.array(p.calculateMassMatrix(self.body, home, physicsClientId=client))
+        self.servos = [AxisServo(k, a, mass_matrix[i, i]) for i, (k, a) in enumerate(cfg.axes.items())]
+        self.gripper = None
+        if g is not None:
+            from .gripper import Gripper
+            self.gripper = Gripper(self, g, [mass_matrix[i, i] for i in range(len(self.servos), len(self.dof))])
+        self.sensor = None
+        if cfg.ft_sensor is not None:
+            self.sensor = ForceTorqueSensor(client, self.body, self.palm_link, cfg.ft_sensor, dt)
+        self._zeros = [0.0] * len(self.dof)
+        self._gravity = gravity
+
+    # -- commanding ------------------------------------------------------------------------
+    def servo(self, axis: str) -> AxisServo:
+        return self.servos[self.axis_names.index(axis)]
+
+    def move(self, speed_scale: float = 1.0, **targets: float) -> None:
+        """Command axes by name in config units (mm or deg)."""
+        for axis, value in targets.items():
+            s = self.servo(axis)
+            s.move_to(value * s.scale, speed=s.vmax * speed_scale)
+
+    @property
+    def idle(self) -> bool:
+        return all(s.done for s in self.servos) and (self.gripper is None or self.gripper.done)
+
+    # -- simulation ------------------------------------------------------------------------
+    def joint_positions(self) -> tuple[list[float], list[float]]:
+        states = p.getJointStates(self.body, self.dof, physicsClientId=self.client)
+        return [s[0] for s in states], [s[1] for s in states]
+
+    def apply_controls(self) -> None:
+        q, qd = self.joint_positions()
+        ff = p.calculateInverseDynamics(self.body, q, self._zeros, self._zeros,
+                                        physicsClientId=self.client)
+        forces = [s.update(self.dt, q[i], qd[i], ff[i]) for i, s in enumerate(self.servos)]
+        if self.gripper is not None:
+            n = len(self.servos)
+            forces += self.gripper.update(q[n:], qd[n:], ff[n:])
+        p.setJointMotorControlArray(self.body, self.dof, p.TORQUE_CONTROL, forces=forces,
+                                    physicsClientId=self.client)
+        self._last_forces = forces
+
+    def after_step(self) -> None:
+        if self.sensor is not None:
+            self.sensor.update()
+        if self.gripper is not None:
+            self.gripper.after_step()
+
+    # -- state -----------------------------------------------------------------------------
+    def joint_states(self) -> list[tuple[str, float, float, float]]:
+        """(name, position, velocity, effort) per axis in SI (m or rad, m/s or rad/s, N or N·m)."""
+        q, qd = self.joint_positions()
+        forces = getattr(self, "_last_forces", self._zeros)
+        names = [f"{self.name}/{a}" for a in self.axis_names]
+        names += [f"{self.name}/{f}" for f in ("finger_left", "finger_right")][: len(self.finger_links)]
+        out = []
+        for i, name in enumerate(names):
+            revolute = i < len(self.servos) and self.servos[i].revolute
+            pos = self.servos[i].encoder(q[i]) if i < len(self.servos) else q[i]
+            lin, eff = (1.0, 1e-6) if revolute else (1e-3, 1e-3)
+            out.append((name, pos * lin, qd[i] * lin, forces[i] * eff))
+        return out
+
+    def link_poses(self) -> list[tuple[str, tuple, tuple]]:
+        states = p.getLinkStates(self.body, list(range(len(self.links))), computeForwardKinematics=1,
+                                 physicsClientId=self.client)
+        return [(link.frame, s[4], s[5]) for link, s in zip(self.links, states)]
+
+    def tcp(self) -> np.ndarray:
+        """World position (mm) of the tool centre point: between the fingers, or the palm."""
+        if self.finger_links:
+            states = p.getLinkStates(self.body, self.finger_links, computeForwardKinematics=1,
+                                     physicsClientId=self.client)
+            return np.mean([s[4] for s in states], axis=0)
+        link = self.palm_link if self.palm_link is not None else len(self.links) - 1
+        return np.array(p.getLinkState(self.body, link, computeForwardKinematics=1,
+                                       physicsClientId=self.client)[4])
+
+    def cartesian(self, position) -> dict[str, float]:
+        """Axis targets (mm) that put the TCP at a world position, for chains whose prismatic axes
+        span x, y, z (gantries): a least-squares solve along the axes' world directions."""
+        q, _ = self.joint_positions()
+        prismatic = [i for i, s in enumerate(self.servos) if not s.revolute]
+        states = p.getLinkStates(self.body, [self.dof[i] for i in prismatic], computeForwardKinematics=1,
+                                 physicsClientId=self.client)
+        info = [p.getJointInfo(self.body, self.dof[i], physicsClientId=self.client) for i in prismatic]
+        dirs = []
+        for s, inf in zip(states, info):
+            rot = np.array(p.getMatrixFromQuaternion(s[5])).reshape(3, 3)
+            dirs.append(rot @ np.array(inf[13]))
+        jac = np.array(dirs).T
+        delta, *_ = np.linalg.lstsq(jac, np.asarray(position, float) - self.tcp(), rcond=None)
+        if np.linalg.norm(jac @ delta - (np.asarray(position, float) - self.tcp())) > 1e-6:
+            raise ValueError(f"manipulator {self.name} cannot reach {list(position)} with its prismatic axes")
+        return {self.axis_names[i]: q[i] + d for i, d in zip(prismatic, delta)}

@@ -1,0 +1,108 @@
+"""Parts catalog: each kind has a config schema and a builder that returns a BodySpec.
+
+Add a kind by writing both and registering them in ``CATALOG``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable
+
+from omegaconf import OmegaConf
+from omegaconf.errors import OmegaConfBaseException
+
+from ..errors import ConfigError
+from .geometry import BodySpec, Shape
+
+HULL_MARGIN = 1e-3  # mm: Bullet grows convex hulls outward by ~1e-3 units; holes compensate
+
+
+@dataclass
+class PartConfig:
+    kind: str = "peg"
+    position: list[float] = field(default_factory=lambda: [0.0, 0.0])  # mm, on the table
+    yaw: float = 0.0  # deg
+    color: list[float] = field(default_factory=lambda: [0.8, 0.5, 0.2, 1.0])
+    friction: float = 0.5  # Bullet multiplies the two bodies' coefficients
+
+
+@dataclass
+class PegConfig(PartConfig):
+    shape: str = "cylinder"  # cylinder | box (square section)
+    radius: float = 4.0  # mm (half width for a box)
+    length: float = 30.0  # mm
+    mass: float = 0.02  # kg
+
+
+@dataclass
+class HoleConfig(PartConfig):
+    radius: float = 4.0  # mm, nominal radius of the peg it takes
+    clearance: float = 0.1  # mm, diametral: hole diameter minus peg diameter
+    depth: float = 20.0  # mm, through the block down to the table
+    wall: float = 10.0  # mm, wall thickness
+    chamfer: float = 0.5  # mm x 45° at the entry (0 = sharp edge)
+    segments: int = 24  # flat wall faces around the hole (4 = square hole)
+    color: list[float] = field(default_factory=lambda: [0.35, 0.45, 0.6, 1.0])
+
+
+def peg(name: str, cfg: PegConfig) -> BodySpec:
+    color = tuple(cfg.color)
+    if cfg.shape == "cylinder":
+        shape = Shape("cylinder", (cfg.radius, cfg.length), color=color)
+    elif cfg.shape == "box":
+        shape = Shape("box", (cfg.radius, cfg.radius, cfg.length / 2), color=color)
+    else:
+        raise ConfigError(f"cell.parts.{name}.shape", f"got {cfg.shape!r}, expected cylinder or box")
+    return BodySpec(name, (shape,), mass=cfg.mass, friction=cfg.friction,
+                    extra={"bottom_offset": cfg.length / 2, "height": cfg.length,
+                           "radius": cfg.radius})
+
+
+def hole(name: str, cfg: HoleConfig) -> BodySpec:
+    """A block with a polygonal through-hole: one convex wall segment per hole face.
+
+    Each face is flat at distance R = radius + clearance/2 from the axis (the polygon's corners lie
+    further out, so the clearance is never smaller than stated), with a 45° chamfer at the entry.
+    """
+    if cfg.segments < 3:
+        raise ConfigError(f"cell.parts.{name}.segments", f"got {cfg.segments}, expected >= 3")
+    if not 0 <= cfg.chamfer < min(cfg.wall, cfg.depth):
+        raise ConfigError(f"cell.parts.{name}.chamfer",
+                          f"got {cfg.chamfer}, expected 0 <= chamfer < wall and depth")
+    inner = cfg.radius + cfg.clearance / 2 + HULL_MARGIN
+    outer = inner + cfg.wall
+    half = math.pi / cfg.segments
+    h, c = cfg.depth, cfg.chamfer
+
+    def corners(flat: float, z: float, centre: float) -> list[tuple[float, float, float]]:
+        r = flat / math.cos(half)
+        return [(r * math.cos(centre + s * half), r * math.sin(centre + s * half), z) for s in (-1, 1)]
+
+    shapes = []
+    for k in range(cfg.segments):
+        theta = 2 * math.pi * k / cfg.segments
+        pts = (corners(inner, 0.0, theta) + corners(outer, 0.0, theta) + corners(outer, h, theta)
+               + corners(inner + c, h, theta) + (corners(inner, h - c, theta) if c > 0 else []))
+        shapes.append(Shape("convex", vertices=tuple(pts), color=tuple(cfg.color)))
+    return BodySpec(name, tuple(shapes), mass=0.0, friction=cfg.friction,
+                    extra={"bottom_offset": 0.0, "height": h, "radius": inner - HULL_MARGIN})
+
+
+CATALOG: dict[str, tuple[type, Callable]] = {"peg": (PegConfig, peg), "hole": (HoleConfig, hole)}
+
+
+def build_part(name: str, node) -> tuple[BodySpec, PartConfig]:
+    """Validate one ``cell.parts.<name>`` node against its kind's schema and build it."""
+    key = f"cell.parts.{name}"
+    kind = OmegaConf.select(node, "kind") if OmegaConf.is_config(node) else dict(node).get("kind")
+    if kind not in CATALOG:
+        raise ConfigError(f"{key}.kind", f"unknown part kind {kind!r}, expected one of: "
+                          + ", ".join(sorted(CATALOG)))
+    schema, builder = CATALOG[kind]
+    try:
+        cfg = OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(schema), node))
+    except OmegaConfBaseException as exc:
+        sub = getattr(exc, "full_key", "") or ""
+        raise ConfigError(f"{key}.{sub}".rstrip("."), str(exc).splitlines()[0]) from None
+    return builder(name, cfg), cfg

@@ -1,0 +1,13 @@
+"""Errors that name what was wrong and where."""
+
+
+class ConfigError(ValueError):
+    """A config value is missing, malformed or unknown; the message starts with its full key."""
+
+    def __init__(self, key: str, message: str):
+        super().__init__(f"{key}: {message}")
+        self.key = key
+
+
+class RecordingError(ValueError):
+    """A recording file is missing, unreadable or lacks what was asked for."""

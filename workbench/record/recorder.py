@@ -1,0 +1,315 @@
+"""Record demonstrations: step the cell, sample every topic at its rate, write both sinks.
+
+The simulation thread only renders and snapshots; a writer thread encodes images and feeds the
+MCAP and Rerun sinks. Ctrl-C / SIGTERM stop the run cleanly: the demo in progress is closed with
+``outcome: interrupted`` and both files are finalized with every step recorded so far.
+"""
+
+from __future__ import annotations
+
+import json
+import multiprocessing as mp
+import os
+import queue
+import signal
+import threading
+from contextlib import contextmanager
+from pathlib import Path
+
+import cv2
+import numpy as np
+from omegaconf import OmegaConf
+from tqdm import tqdm
+
+from ..cell import Cell
+from ..demo import DemoFailed, PickAndInsert
+from ..errors import ConfigError
+from ..units import M_PER_UNIT, N_PER_UNIT, NM_PER_UNIT, NS_PER_S
+from .manifest import build_manifest
+from .mcap_sink import McapSink
+from .rerun_sink import RerunSink
+
+def encode_image(image: np.ndarray, encoding: str, quality: int) -> bytes:
+    bgr = np.ascontiguousarray(image[:, :, ::-1])
+    params = [cv2.IMWRITE_JPEG_QUALITY, quality] if encoding == "jpeg" else []
+    ok, buf = cv2.imencode(".jpg" if encoding == "jpeg" else ".png", bgr, params)
+    if not ok:
+        raise RuntimeError(f"could not encode a {image.shape} image as {encoding}")
+    return buf.tobytes()
+
+
+def _open_sink(spec: dict):
+    spec = dict(spec)
+    kind = spec.pop("type")
+    return McapSink(**spec) if kind == "mcap" else RerunSink(**spec)
+
+
+def _writer_main(inbox, outbox) -> None:
+    """The writer process: opens sinks, encodes images, writes samples, closes on request.
+
+    It ignores SIGINT/SIGTERM (the parent decides when a recording ends) and closes its files
+    cleanly if the parent dies, since its inbox then runs dry with no parent left."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    parent = os.getppid()
+    sinks: list = []
+    while True:
+        try:
+            msg = inbox.get(timeout=1.0)
+        except queue.Empty:
+            if os.getppid() != parent:
+                msg = ("close",)
+            else:
+                continue
+        except (EOFError, OSError):
+            msg = ("close",)
+        try:
+            if msg[0] == "open":
+                sinks = [_open_sink(spec) for spec in msg[1]]
+            elif msg[0] == "data":
+                for topic, t_ns, step, payload in msg[1]:
+                    if isinstance(payload, dict) and "image" in payload:
+                        payload = {"frame_id": payload["frame_id"], "format": payload["format"],
+                                   "data": encode_image(payload["image"], payload["format"], payload["quality"])}
+                    for sink in sinks:
+                        sink.write(topic, t_ns, step, payload)
+            elif msg[0] == "close":
+                for sink in sinks:
+                    sink.close()
+                sinks = []
+                outbox.put(("closed", None))
+            elif msg[0] == "exit":
+                return
+        except BaseException:  # noqa: BLE001 - reported to the parent, which raises it
+            import traceback
+
+            for sink in sinks:
+                try:
+                    sink.close()
+                except BaseException:  # noqa: BLE001
+                    pass
+            sinks = []
+            outbox.put(("error", traceback.format_exc()))
+        if os.getppid() != parent and msg[0] == "close":
+            return
+
+
+class Writer:
+    """Feeds the sinks from a separate process, so encoding and writing run beside the
+    simulation instead of competing with it for the GIL. Samples go over in batches."""
+
+    def __init__(self, queue_size: int, batch: int = 64):
+        ctx = mp.get_context("spawn")
+        self.inbox, self.outbox = ctx.Queue(maxsize=queue_size), ctx.Queue()
+        self.proc = ctx.Process(target=_writer_main, args=(self.inbox, self.outbox), daemon=True,
+                                name="workbench-writer")
+        self.proc.start()
+        self.batch_size, self.batch = batch, []
+
+    def open(self, sink_specs: list[dict]) -> None:
+        self.inbox.put(("open", sink_specs))
+
+    def put(self, topic: str, t_ns: int, step: int, payload) -> None:
+        self.batch.append((topic, t_ns, step, payload))
+        if len(self.batch) >= self.batch_size:
+            self.flush()
+
+    def flush(self) -> None:
+        if self.batch:
+            self.inbox.put(("data", self.batch))
+            self.batch = []
+        self._check()
+
+    def _check(self) -> None:
+        try:
+            kind, detail = self.outbox.get_nowait()
+        except queue.Empty:
+            return
+        if kind == "error":
+            raise RuntimeError(f"the recording writer failed:\n{detail}")
+
+    def close_files(self) -> None:
+        """Write what is buffered and finalize the files; returns once they are complete."""
+        self.flush()
+        self.inbox.put(("close",))
+        while True:
+            try:
+                kind, detail = self.outbox.get(timeout=1.0)
+            except queue.Empty:
+                if not self.proc.is_alive():
+                    raise RuntimeError("the recording writer died before closing its files") from None
+                continue
+            if kind == "error":
+                raise RuntimeError(f"the recording writer failed:\n{detail}")
+            return
+
+    def shutdown(self) -> None:
+        self.inbox.put(("exit",))
+        self.proc.join(timeout=30)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.shutdown()
+
+
+def _period(rate: float, dt: float, key: str) -> int:
+    if rate <= 0 or rate > 1.0 / dt + 1e-9:
+        raise ConfigError(key, f"got {rate} Hz, expected 0 < rate <= {1.0 / dt:g} Hz (1 / physics.dt)")
+    return max(1, int(round(1.0 / (rate * dt))))
+
+
+def scene_payload(cell: Cell) -> list[dict]:
+    out = []
+    for frame, shapes in cell.scene():
+        prims = []
+        for s in shapes:
+            pose = dict(position=tuple(v * M_PER_UNIT for v in s.position), orientation=s.orientation,
+                        color=s.color)
+            if s.kind == "box":
+                prims.append(dict(kind="box", size=tuple(2 * v * M_PER_UNIT for v in s.size), **pose))
+            elif s.kind == "cylinder":
+                prims.append(dict(kind="cylinder", radius=s.size[0] * M_PER_UNIT, length=s.size[1] * M_PER_UNIT,
+                                  **pose))
+            else:
+                pts, tris = s.triangles()
+                prims.append(dict(kind="mesh", vertices=pts * M_PER_UNIT, triangles=tris, **pose))
+        out.append({"frame": frame, "primitives": prims})
+    return out
+
+
+class Sampler:
+    """Snapshots the cell into topic payloads, each at its own period (in physics steps)."""
+
+    def __init__(self, cell: Cell, rates, writer: Writer):
+        self.cell, self.writer = cell, writer
+        dt = cell.dt
+        self.state_every = _period(rates.state, dt, "record.rates.state")
+        self.wrench_every = _period(rates.wrench, dt, "record.rates.wrench")
+        self.camera_every = {n: _period(c.cfg.rate, dt, f"cell.cameras.{n}.rate") for n, c in cell.cameras.items()}
+
+    def now(self) -> tuple[int, int]:
+        step = self.cell.step_count
+        return int(round(step * self.cell.dt * NS_PER_S)), step
+
+    def emit(self, topic: str, payload) -> None:
+        self.writer.put(topic, *self.now(), payload)
+
+    def sample(self) -> None:
+        cell, step = self.cell, self.cell.step_count
+        if step == 0:
+            self.emit("/scene", scene_payload(cell))
+        if step % self.state_every == 0:
+            self.emit("/tf", [(f, tuple(v * M_PER_UNIT for v in pos), tuple(q)) for f, pos, q in cell.frames()])
+            self.emit("/joint_states", cell.joint_states())
+            self.emit("/io", cell.io())
+        if step % self.wrench_every == 0:
+            for s in cell.sensors():
+                for suffix, w in (("", s.raw), ("/filtered", s.filtered)):
+                    payload = {k: float(v) * N_PER_UNIT for k, v in zip(("fx", "fy", "fz"), w[:3])}
+                    payload |= {k: float(v) * NM_PER_UNIT for k, v in zip(("tx", "ty", "tz"), w[3:])}
+                    payload["frame"] = f"{s.name}"
+                    self.emit(f"/wrench/{s.name}{suffix}", payload)
+        for name, every in self.camera_every.items():
+            if step % every == 0:
+                cam = cell.cameras[name]
+                self.emit(f"/camera/{name}/image", {"image": cam.render(cell.lights), "frame_id": f"camera/{name}",
+                                                    "format": cam.cfg.encoding, "quality": cam.cfg.jpeg_quality})
+                P = np.c_[cam.K, np.zeros(3)]
+                self.emit(f"/camera/{name}/calibration", {"frame_id": f"camera/{name}", "width": cam.width,
+                                                          "height": cam.height, "K": cam.K.ravel().tolist(),
+                                                          "P": P.ravel().tolist()})
+
+    def log(self, level: str, message: str) -> None:
+        self.emit("/log", {"level": level, "message": message, "name": "workbench.record"})
+
+
+@contextmanager
+def sigterm_as_interrupt():
+    """SIGTERM raises KeyboardInterrupt in the main thread, so both stop a recording cleanly."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def handler(signum, frame):
+        raise KeyboardInterrupt(f"signal {signum}")
+
+    previous = signal.signal(signal.SIGTERM, handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def record_demo(cfg, demo: int, stem: Path, writer: Writer, progress=None) -> dict:
+    """Record one demonstration to ``stem``.mcap and ``stem``.rrd; returns its summary."""
+    seed = int(cfg.seed)
+    config_yaml = OmegaConf.to_yaml(cfg, resolve=True)
+    cell = Cell(cfg.physics, cfg.cell, seed=int(np.random.default_rng([seed, demo]).integers(2**31)))
+    try:
+        teacher = PickAndInsert(cell, cfg.demo, np.random.default_rng([seed, demo, 1]))
+        sampler = Sampler(cell, cfg.record.rates, writer)
+        specs = []
+        if cfg.record.mcap:
+            specs.append(dict(type="mcap", path=str(stem.with_suffix(".mcap")), config_yaml=config_yaml,
+                              manifest=build_manifest(config_yaml, seed, demo, cfg.name),
+                              chunk_size=cfg.record.chunk_size))
+        if cfg.record.rerun:
+            specs.append(dict(type="rerun", path=str(stem.with_suffix(".rrd")),
+                              recording_id=f"{cfg.name}-seed{seed}-demo{demo}", cameras=list(cell.cameras),
+                              sensors=[s.name for s in cell.sensors()]))
+        writer.open(specs)
+        outcome, result = "success", {}
+        try:
+            sampler.emit("/events", {"event": "demo_start", "demo": demo, "seed": seed})
+            sampler.log("INFO", f"demo {demo} (seed {seed}) started")
+            sampler.sample()
+
+            def tick():
+                cell.step()
+                sampler.sample()
+
+            def phase(name):
+                sampler.emit("/events", {"event": "phase", "phase": name, "demo": demo})
+                if progress is not None:
+                    progress.set_postfix(demo=demo, phase=name)
+
+            result = teacher.run(tick, phase)
+            outcome = "success" if result["inserted"] else "failed"
+        except DemoFailed as exc:
+            outcome = "failed"
+            sampler.log("ERROR", str(exc))
+        except KeyboardInterrupt:
+            outcome = "interrupted"
+            raise
+        finally:
+            sampler.emit("/events", {"event": "demo_end", "demo": demo, "outcome": outcome, **result})
+            sampler.log("INFO", f"demo {demo} ended: {outcome}")
+            writer.close_files()
+    finally:
+        cell.close()
+    return {"demo": demo, "outcome": outcome, "steps": cell.step_count, **result,
+            "mcap": str(stem.with_suffix(".mcap")) if cfg.record.mcap else None,
+            "rrd": str(stem.with_suffix(".rrd")) if cfg.record.rerun else None}
+
+
+def record_run(cfg, out_dir: Path) -> dict:
+    """Record ``cfg.demos`` demonstrations into ``out_dir``; writes ``run.json`` as it goes."""
+    if cfg.demos < 1:
+        raise ConfigError("demos", f"got {cfg.demos}, expected >= 1")
+    out_dir.mkdir(parents=True, exist_ok=True)
+    run = {"experiment": cfg.name, "seed": int(cfg.seed), "demos": []}
+    with sigterm_as_interrupt(), Writer(cfg.record.queue_size) as writer:
+        progress = tqdm(range(cfg.demos), desc=f"record {cfg.name}", unit="demo")
+        try:
+            for demo in progress:
+                run["demos"].append(record_demo(cfg, demo, out_dir / f"demo_{demo:03d}", writer, progress))
+                (out_dir / "run.json").write_text(json.dumps(run, indent=2))
+        except KeyboardInterrupt:
+            run["interrupted"] = True
+            (out_dir / "run.json").write_text(json.dumps(run, indent=2))
+            raise
+        finally:
+            progress.close()
+    return run

@@ -1,0 +1,47 @@
+"""Rerun sink: an .rrd beside each .mcap, entities mirroring the topics, timelines step and
+sim_time, and a default blueprint (3D scene, cameras, wrench plots, event log)."""
+
+from __future__ import annotations
+
+import rerun as rr
+import rerun.blueprint as rrb
+
+from .topics import spec_for
+
+NON_SPATIAL = ("/wrench/**", "/joint_states/**", "/io/**", "/events/**", "/log/**")
+
+
+def blueprint(cameras: list[str], sensors: list[str]) -> rrb.Blueprint:
+    scene = rrb.Spatial3DView(name="cell", origin="/", contents=["+ /**"] + [f"- {p}" for p in NON_SPATIAL])
+    views = [rrb.Spatial2DView(name=c, origin=f"/camera/{c}/image") for c in cameras]
+    plots = [rrb.TimeSeriesView(name=f"{s} force (N)", origin=f"/wrench/{s}",
+                                contents=[f"/wrench/{s}/force", f"/wrench/{s}/filtered/force"])
+             for s in sensors]
+    logs = rrb.TextLogView(name="events", origin="/", contents=["/events", "/log"])
+    right = rrb.Vertical(*([rrb.Horizontal(*views)] if views else []), *plots, logs)
+    return rrb.Blueprint(rrb.Horizontal(scene, right, column_shares=[3, 2]), collapse_panels=True)
+
+
+class RerunSink:
+    def __init__(self, path, recording_id: str, cameras: list[str], sensors: list[str]):
+        self.path = str(path)
+        self.rec = rr.RecordingStream("assembly-workbench", recording_id=recording_id)
+        self.rec.save(self.path, default_blueprint=blueprint(cameras, sensors))
+        self.rec.log("/", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+        for s in sensors:
+            for suffix in ("force", "filtered/force"):
+                self.rec.log(f"/wrench/{s}/{suffix}", rr.SeriesLines(names=["fx", "fy", "fz"]), static=True)
+            for suffix in ("torque", "filtered/torque"):
+                self.rec.log(f"/wrench/{s}/{suffix}", rr.SeriesLines(names=["tx", "ty", "tz"]), static=True)
+        self._closed = False
+
+    def write(self, topic: str, t_ns: int, step: int, payload) -> None:
+        self.rec.set_time("step", sequence=step)
+        self.rec.set_time("sim_time", duration=t_ns * 1e-9)
+        spec_for(topic).kind.to_rerun(self.rec, topic, payload)
+
+    def close(self) -> None:
+        if not self._closed:
+            self._closed = True
+            self.rec.flush()
+            self.rec.disconnect()
