@@ -116,7 +116,7 @@ class DemoConfig:
     align_error_std: float = 0.15  # mm, demonstrator's lateral error at the hole
     safe_height: float = 70.0  # mm above the table for carrying
     approach_clearance: float = 15.0  # mm above a part before descending
-    grip_depth: float = 12.0  # mm below the part top where the fingers close
+    grip_depth: float = 8.0  # mm below the part top where the fingers close (< finger length / 2)
     insert_speed: float = 5.0  # mm/s
     insert_force: float = 3.0  # N, contact force that ends the insertion
     phase_timeout: float = 10.0  # s, a phase that runs longer fails the demo

@@ -99,6 +99,7 @@ def create_body(client: int, spec: BodySpec, position, orientation=IDENTITY) -> 
         physicsClientId=client,
     )
     for link in range(-1, len(rest)):
+        # maxJointVelocity also caps a free body's speed (default 100 units/s = 0.1 m/s here)
         p.changeDynamics(body, link, lateralFriction=spec.friction, restitution=0.0,
-                         physicsClientId=client)
+                         maxJointVelocity=1e5, physicsClientId=client)
     return body

@@ -1,8 +1,9 @@
 """Parallel gripper on a manipulator's palm: two servoed fingers plus a grasp constraint.
 
 Closing drives both fingers inwards with a capped force (the grip force). Once both fingers touch
-the same part, a fixed constraint holds it to the palm at the pose it was grasped in: friction
-grasps in Bullet slip under insertion loads, a real gripper's do not. Opening removes it.
+the same part, a fixed constraint holds it to the palm at the pose it was grasped in, the fingers
+hold where they are and stop colliding with it: friction grasps in Bullet slip under insertion
+loads (and a squeezed part fights the constraint), a real gripper's do not. Opening undoes it.
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ class Gripper:
         self._constraint = None
         self.parts: dict[str, int] = {}  # name -> body, set by the cell
         self._ref = [cfg.stroke] * 2
+        self._hold: list[float] | None = None  # finger positions while a part is held
 
     def close(self) -> None:
         self.closed = True
@@ -30,7 +32,12 @@ class Gripper:
         self.closed = False
         if self._constraint is not None:
             p.removeConstraint(self._constraint, physicsClientId=self.m.client)
-            self._constraint, self.grasped = None, None
+            self._collide(self.parts[self.grasped], True)
+            self._constraint, self.grasped, self._hold = None, None, None
+
+    def _collide(self, body: int, enable: bool) -> None:
+        for link in [self.m.palm_link, *self.m.finger_links]:
+            p.setCollisionFilterPair(self.m.body, body, link, -1, int(enable), physicsClientId=self.m.client)
 
     @property
     def done(self) -> bool:
@@ -50,7 +57,10 @@ class Gripper:
         step = self.cfg.max_velocity * self.m.dt
         forces = []
         for i in range(2):
-            self._ref[i] += max(-step, min(step, target - self._ref[i]))
+            if self._hold is not None:
+                self._ref[i] = self._hold[i]
+            else:
+                self._ref[i] += max(-step, min(step, target - self._ref[i]))
             f = self.k * (self._ref[i] - q[i]) - self.d[i] * qd[i] + ff[i]
             forces.append(max(-self.cfg.grip_force, min(self.cfg.grip_force, f)))
         return forces
@@ -77,3 +87,6 @@ class Gripper:
             parentFrameOrientation=rel_orn, childFrameOrientation=(0, 0, 0, 1), physicsClientId=c)
         p.changeConstraint(self._constraint, maxForce=1e7, physicsClientId=c)
         self.grasped = name
+        self._collide(body, False)
+        q, _ = self.m.joint_positions()
+        self._hold = list(q[len(self.m.servos):])

@@ -1,0 +1,174 @@
+"""Read a recording back: topics and rates from the MCAP summary, one topic at a time through
+the index (other topics' messages are never decoded), tables as pandas DataFrames."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Iterator
+
+import cv2
+import numpy as np
+import pandas as pd
+from mcap.exceptions import McapError
+from mcap.reader import make_reader
+from mcap_protobuf.decoder import DecoderFactory
+
+from ..errors import RecordingError
+from .topics import spec_for
+
+
+@dataclass(frozen=True)
+class TopicInfo:
+    topic: str
+    schema: str
+    encoding: str
+    count: int
+    start: float  # s of sim time
+    end: float
+
+    @property
+    def rate(self) -> float:
+        """Mean message rate in Hz (0 for a topic with a single message)."""
+        span = self.end - self.start
+        return (self.count - 1) / span if self.count > 1 and span > 0 else 0.0
+
+
+@dataclass(frozen=True)
+class Message:
+    topic: str
+    time: float  # s of sim time
+    step: int
+    payload: object
+
+
+class Recording:
+    """``Recording.open(path)`` on a ``.mcap`` (or its ``.rrd`` sibling's stem)."""
+
+    def __init__(self, path: Path):
+        self.path = path
+        self._file = open(path, "rb")
+        try:
+            self._reader = make_reader(self._file, decoder_factories=[DecoderFactory()])
+            self._summary = self._reader.get_summary()
+        except (McapError, ValueError, OSError, EOFError) as exc:
+            self._file.close()
+            raise RecordingError(f"{path}: not a readable MCAP file ({exc}); "
+                                 f"`workbench recover {path}` rebuilds a truncated one") from None
+        if self._summary is None or self._summary.statistics is None:
+            self._file.close()
+            raise RecordingError(f"{path}: the MCAP file has no summary (was the recording killed?); "
+                                 f"`workbench recover {path}` rebuilds it")
+        self._decoders = {}
+
+    @classmethod
+    def open(cls, path) -> "Recording":
+        path = Path(path)
+        if path.suffix == ".rrd":
+            path = path.with_suffix(".mcap")
+        if not path.exists():
+            raise RecordingError(f"{path}: no such recording")
+        return cls(path)
+
+    def close(self) -> None:
+        self._file.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    # -- summary -----------------------------------------------------------------------------
+    @property
+    def topics(self) -> dict[str, TopicInfo]:
+        stats = self._summary.statistics
+        starts, ends = {}, {}
+        for chunk in self._summary.chunk_indexes:
+            for cid in chunk.message_index_offsets:
+                starts[cid] = min(starts.get(cid, chunk.message_start_time), chunk.message_start_time)
+                ends[cid] = max(ends.get(cid, chunk.message_end_time), chunk.message_end_time)
+        out = {}
+        for cid, ch in sorted(self._summary.channels.items()):
+            schema = self._summary.schemas.get(ch.schema_id)
+            count = stats.channel_message_counts.get(cid, 0)
+            t0, t1 = self._time_range(ch.topic) if count and cid in starts else (0.0, 0.0)
+            out[ch.topic] = TopicInfo(ch.topic, schema.name if schema else "", ch.message_encoding, count, t0, t1)
+        return out
+
+    def _time_range(self, topic: str) -> tuple[float, float]:
+        first = last = None
+        for _, _, msg in self._reader.iter_messages(topics=[topic]):
+            first = msg.log_time if first is None else first
+            last = msg.log_time
+        return first * 1e-9, last * 1e-9
+
+    @property
+    def duration(self) -> float:
+        s = self._summary.statistics
+        return (s.message_end_time - s.message_start_time) * 1e-9
+
+    @property
+    def manifest(self) -> dict:
+        """The run manifest; ``config`` is the resolved YAML, ``packages`` a dict of versions."""
+        for _, meta in self._metadata():
+            if meta.name == "manifest":
+                out = dict(meta.metadata)
+                out["packages"] = json.loads(out.get("packages", "{}"))
+                return out
+        raise RecordingError(f"{self.path}: no manifest metadata record")
+
+    def _metadata(self):
+        for record in self._reader.iter_metadata():
+            yield None, record
+
+    def attachment(self, name: str) -> bytes:
+        for att in self._reader.iter_attachments():
+            if att.name == name:
+                return att.data
+        raise RecordingError(f"{self.path}: no attachment named {name!r}")
+
+    # -- messages ------------------------------------------------------------------------------
+    def messages(self, topic: str) -> Iterator[Message]:
+        if topic not in self.topics:
+            raise RecordingError(f"{self.path}: no topic {topic!r}; it has: {', '.join(self.topics)}")
+        kind = spec_for(topic).kind
+        for schema, channel, msg in self._reader.iter_messages(topics=[topic]):
+            if channel.message_encoding == "json":
+                decoded = json.loads(msg.data)
+            else:
+                if schema.id not in self._decoders:
+                    self._decoders[schema.id] = DecoderFactory().decoder_for("protobuf", schema)
+                decoded = kind.decode(self._decoders[schema.id](msg.data))
+            yield Message(topic, msg.log_time * 1e-9, msg.sequence, decoded)
+
+    def table(self, topic: str) -> pd.DataFrame:
+        """Numeric fields of every message of a topic, indexed by sim time (s); plus ``step``."""
+        kind = spec_for(topic).kind
+        rows, index = [], []
+        for m in self.messages(topic):
+            rows.append({"step": m.step, **kind.rows(m.payload)})
+            index.append(m.time)
+        return pd.DataFrame(rows, index=pd.Index(index, name="sim_time"))
+
+    def events(self) -> list[dict]:
+        return [{"time": m.time, **m.payload} for m in self.messages("/events")]
+
+    def images(self, camera: str) -> Iterator[tuple[float, np.ndarray]]:
+        """(sim time, RGB image) for every frame of a camera, decoded."""
+        topic = f"/camera/{camera}/image"
+        if topic not in self.topics:
+            cams = [t.split("/")[2] for t in self.topics if t.startswith("/camera/") and t.endswith("/image")]
+            raise RecordingError(f"{self.path}: no camera {camera!r}; it has: {', '.join(cams)}")
+        for m in self.messages(topic):
+            bgr = cv2.imdecode(np.frombuffer(m.payload["data"], np.uint8), cv2.IMREAD_COLOR)
+            yield m.time, bgr[:, :, ::-1]
+
+    @property
+    def cameras(self) -> list[str]:
+        return [t.split("/")[2] for t in self.topics if t.startswith("/camera/") and t.endswith("/image")]
+
+    @property
+    def sensors(self) -> list[str]:
+        return [t.split("/")[2] for t in self.topics if t.startswith("/wrench/") and t.count("/") == 2]
