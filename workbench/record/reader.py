@@ -61,6 +61,7 @@ class Recording:
             raise RecordingError(f"{path}: the MCAP file has no summary (was the recording killed?); "
                                  f"`workbench recover {path}` rebuilds it")
         self._decoders = {}
+        self._topics: dict[str, TopicInfo] | None = None
 
     @classmethod
     def open(cls, path) -> "Recording":
@@ -84,25 +85,21 @@ class Recording:
     @property
     def topics(self) -> dict[str, TopicInfo]:
         stats = self._summary.statistics
-        starts, ends = {}, {}
-        for chunk in self._summary.chunk_indexes:
-            for cid in chunk.message_index_offsets:
-                starts[cid] = min(starts.get(cid, chunk.message_start_time), chunk.message_start_time)
-                ends[cid] = max(ends.get(cid, chunk.message_end_time), chunk.message_end_time)
+        if self._topics is not None:
+            return self._topics
         out = {}
         for cid, ch in sorted(self._summary.channels.items()):
             schema = self._summary.schemas.get(ch.schema_id)
             count = stats.channel_message_counts.get(cid, 0)
-            t0, t1 = self._time_range(ch.topic) if count and cid in starts else (0.0, 0.0)
+            t0, t1 = self._time_range(ch.topic) if count else (0.0, 0.0)
             out[ch.topic] = TopicInfo(ch.topic, schema.name if schema else "", ch.message_encoding, count, t0, t1)
+        self._topics = out
         return out
 
     def _time_range(self, topic: str) -> tuple[float, float]:
-        first = last = None
-        for _, _, msg in self._reader.iter_messages(topics=[topic]):
-            first = msg.log_time if first is None else first
-            last = msg.log_time
-        return first * 1e-9, last * 1e-9
+        """First and last log time of a topic: one message read from each end of the index."""
+        ends = [next(self._reader.iter_messages(topics=[topic], reverse=rev))[2].log_time for rev in (False, True)]
+        return ends[0] * 1e-9, ends[1] * 1e-9
 
     @property
     def duration(self) -> float:
@@ -133,6 +130,9 @@ class Recording:
     def messages(self, topic: str) -> Iterator[Message]:
         if topic not in self.topics:
             raise RecordingError(f"{self.path}: no topic {topic!r}; it has: {', '.join(self.topics)}")
+        return self._messages(topic)
+
+    def _messages(self, topic: str) -> Iterator[Message]:
         kind = spec_for(topic).kind
         for schema, channel, msg in self._reader.iter_messages(topics=[topic]):
             if channel.message_encoding == "json":
@@ -145,9 +145,10 @@ class Recording:
 
     def table(self, topic: str) -> pd.DataFrame:
         """Numeric fields of every message of a topic, indexed by sim time (s); plus ``step``."""
+        messages = self.messages(topic)
         kind = spec_for(topic).kind
         rows, index = [], []
-        for m in self.messages(topic):
+        for m in messages:
             rows.append({"step": m.step, **kind.rows(m.payload)})
             index.append(m.time)
         return pd.DataFrame(rows, index=pd.Index(index, name="sim_time"))

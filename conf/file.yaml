@@ -1,0 +1,11 @@
+# Config of the verbs that take one recording: `workbench view FILE`, `workbench recover FILE`.
+defaults:
+  - file_schema
+  - _self_
+
+hydra:
+  run:
+    dir: .
+  output_subdir: null
+  job:
+    chdir: false

@@ -1,0 +1,160 @@
+"""The cell's physics, servos, sensor and cameras, on the real PyBullet world."""
+
+import math
+
+import numpy as np
+import pybullet as p
+import pytest
+
+from workbench.cell import Cell
+from workbench.cell.sensors import ButterworthFilter
+from workbench.errors import ConfigError
+from workbench.units import GRAVITY
+
+
+def _peg_over_hole(config, offset_mm: float, tilt_deg: float = 0.0, chamfer: float = 0.0):
+    """A peg held by a stiff spring-damper weld over the hole, pushed down by its servo target."""
+    cfg = config(f"cell.parts.hole.chamfer={chamfer}")
+    cell = Cell(cfg.physics, cfg.cell, seed=0)
+    hole, peg = cell.parts["hole"], cell.parts["peg"]
+    hx, hy = hole.pose()[0][:2]
+    z0 = hole.top + peg.spec.extra["bottom_offset"] + 0.5
+    orn = p.getQuaternionFromEuler((math.radians(tilt_deg), 0, 0))
+    p.resetBasePositionAndOrientation(peg.body, (hx + offset_mm, hy, z0), orn, physicsClientId=cell.client)
+    c = p.createConstraint(peg.body, -1, -1, -1, p.JOINT_FIXED, (0, 0, 0), (0, 0, 0),
+                           (hx + offset_mm, hy, z0), childFrameOrientation=orn, physicsClientId=cell.client)
+    p.changeConstraint(c, maxForce=20000.0, physicsClientId=cell.client)  # 20 N push, mN units
+    for i in range(1, 1501):  # lower the weld 15 mm at 10 mm/s
+        z = z0 - min(15.0, i * 0.01)
+        p.changeConstraint(c, (hx + offset_mm, hy, z), orn, maxForce=20000.0, physicsClientId=cell.client)
+        cell.step()
+    depth = hole.top - (peg.pose()[0][2] - peg.spec.extra["bottom_offset"])
+    forces = [pt[9] for pt in p.getContactPoints(peg.body, hole.body, physicsClientId=cell.client)]
+    cell.close()
+    return depth, sum(forces)
+
+
+def test_aligned_peg_slides_in_without_contact_force(config):
+    depth, force = _peg_over_hole(config, offset_mm=0.0)
+    assert depth > 14.0  # 15 mm commanded, 0.1 mm diametral clearance
+    assert force < 1.0  # mN: no wall contact
+
+
+def test_misaligned_peg_is_stopped_with_measurable_force(config):
+    # 0.3 mm lateral offset, sharp edge: the peg sits on the rim
+    depth, force = _peg_over_hole(config, offset_mm=0.3)
+    assert depth < 0.1
+    assert force > 1000.0  # mN, the weld's push held by the rim
+
+
+def test_chamfer_guides_a_slightly_offset_peg_in(config):
+    depth, _ = _peg_over_hole(config, offset_mm=0.3, chamfer=0.5)
+    assert depth > 5.0
+
+
+def test_ft_sensor_reads_tool_weight_in_free_air(config):
+    cfg = config()
+    with Cell(cfg.physics, cfg.cell) as cell:
+        cell.settle(0.3)
+        m = cell.manipulators["gantry"]
+        tool_mass = sum(p.getDynamicsInfo(m.body, link, physicsClientId=cell.client)[0]
+                        for link in [m.palm_link, *m.finger_links])
+        assert m.sensor.raw[2] == pytest.approx(-tool_mass * GRAVITY, rel=1e-3)
+        assert np.abs(m.sensor.raw[:2]).max() < 1e-3
+
+
+def test_axis_respects_velocity_limit_and_reaches_target(config):
+    cfg = config()
+    with Cell(cfg.physics, cfg.cell) as cell:
+        m = cell.manipulators["gantry"]
+        servo = m.servo("x")
+        m.move(x=50.0)
+        speeds = []
+        for _ in range(1500):
+            cell.step()
+            speeds.append(abs(servo.ref_vel))
+        assert max(speeds) <= servo.vmax + 1e-9
+        assert m.joint_states()[0][1] == pytest.approx(0.050, abs=2e-6)  # m, within 2 resolutions
+
+
+def test_commands_are_rounded_to_the_axis_resolution(config):
+    cfg = config("cell.manipulators.gantry.axes.x.resolution=0.01")
+    with Cell(cfg.physics, cfg.cell) as cell:
+        m = cell.manipulators["gantry"]
+        m.move(x=1.2345)
+        assert m.servo("x").target == pytest.approx(1.23)
+
+
+def test_light_intensity_changes_the_image(config):
+    means = []
+    for level in (0.2, 1.0):
+        cfg = config(f"cell.lights.key.intensity={level}", f"cell.lights.fill.intensity={level}")
+        with Cell(cfg.physics, cfg.cell) as cell:
+            means.append(cell.cameras["overview"].render(cell.lights).mean())
+    assert means[1] > means[0] + 20
+
+
+def test_camera_projects_the_hole_centre_where_it_renders(config):
+    cfg = config()
+    with Cell(cfg.physics, cfg.cell) as cell:
+        cam = cell.cameras["top"]
+        hole = cell.parts["hole"]
+        x, y, _ = hole.pose()[0]
+        (u, v), = cam.project(np.array([[x, y, hole.top]]))
+        img = cam.render(cell.lights).astype(float)
+        # the hole block is blue: its pixels' centroid is near the projection of its top face's centre
+        blue = (img[:, :, 2] > img[:, :, 0] + 40)
+        ys, xs = np.nonzero(blue)
+        assert abs(xs.mean() - u) < 3 and abs(ys.mean() - v) < 3
+
+
+def test_reset_is_deterministic(config):
+    cfg = config()
+    poses = []
+    for _ in range(2):
+        with Cell(cfg.physics, cfg.cell, seed=5) as cell:
+            cell.manipulators["gantry"].move(x=20.0, z=-30.0)
+            cell.settle(0.5)
+            poses.append(cell.frames())
+    assert poses[0] == poses[1]
+
+
+def test_butterworth_matches_scipy():
+    from scipy import signal
+
+    x = np.random.default_rng(0).normal(size=(300, 6))
+    f = ButterworthFilter(2, 30.0, 1000.0, 6)
+    ours = np.array([f(row) for row in x])
+    sos = signal.butter(2, 30.0, fs=1000.0, output="sos")
+    ref, _ = signal.sosfilt(sos, x, axis=0, zi=signal.sosfilt_zi(sos)[:, :, None] * x[0])
+    np.testing.assert_allclose(ours, ref, atol=1e-12)
+
+
+@pytest.mark.parametrize("override, key", [
+    ("cell.parts.hole.kind=washer", "cell.parts.hole.kind"),
+    ("cell.parts.hole.segments=2", "cell.parts.hole.segments"),
+    ("cell.manipulators.gantry.axes.z.type=linear", "cell.manipulators.gantry.axes.z.type"),
+    ("cell.cameras.top.encoding=bmp", "cell.cameras.top.encoding"),
+    ("physics.dt=0.5", "physics.dt"),
+])
+def test_bad_module_config_names_the_key(config, override, key):
+    cfg = config(override)
+    with pytest.raises(ConfigError) as err:
+        Cell(cfg.physics, cfg.cell).close()
+    assert str(err.value).startswith(key) and "expected" in str(err.value)
+
+
+def test_bad_config_type_names_the_key(config):
+    from hydra.errors import ConfigCompositionException
+
+    with pytest.raises(ConfigCompositionException) as err:
+        config("cell.cameras.top.width=wide")
+    cause = str(err.value.__cause__)
+    assert "cell.cameras.top.width" in cause and "could not be converted to Integer" in cause
+
+
+def test_unknown_part_field_names_the_key(config):
+    cfg = config("+cell.parts.peg.lenght=3")
+    with pytest.raises(ConfigError) as err:
+        Cell(cfg.physics, cfg.cell).close()
+    assert "cell.parts.peg" in str(err.value) and "lenght" in str(err.value)

@@ -1,0 +1,38 @@
+"""`workbench record`: record cfg.demos scripted demonstrations into the Hydra run directory."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import hydra
+from hydra.core.hydra_config import HydraConfig
+
+from ..config import register
+from . import CONF_DIR
+
+register()
+
+
+@hydra.main(config_path=CONF_DIR, config_name="config", version_base="1.3")
+def main(cfg) -> None:
+    from ..record.recorder import record_run
+
+    out = Path(HydraConfig.get().runtime.output_dir)
+    try:
+        run = record_run(cfg, out)
+    except KeyboardInterrupt:
+        print(f"\ninterrupted: the files in {out} are finalized up to the interrupt", file=sys.stderr)
+        raise SystemExit(130)
+    ok = sum(d["outcome"] == "success" for d in run["demos"])
+    print(f"recorded {len(run['demos'])} demonstrations ({ok} inserted) in {out}")
+    for d in run["demos"]:
+        print(f"  {d['outcome']:8s} {d['mcap']}")
+    first = run["demos"][0]
+    print(f"open: rerun {first['rrd']}   (or: workbench view {first['rrd']})")
+    print(f"      Foxglove, or any MCAP tool (`mcap info`), on {first['mcap']}")
+    print(f"report: workbench report run={out}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,51 @@
+"""`workbench VERB [ARGS]`: dispatch a verb to its Hydra app.
+
+A first argument without ``=`` (a file or run directory) becomes ``file=...`` / ``run=...``, so
+``workbench view demo_000.rrd`` and ``workbench recover demo_000.mcap`` read naturally.
+"""
+
+from __future__ import annotations
+
+import importlib
+import sys
+
+VERBS = {
+    "record": ("workbench.apps.record", None, "record scripted demonstrations (Hydra overrides)"),
+    "report": ("workbench.apps.report", "run", "write reports/<experiment>/index.{md,html}"),
+    "view": ("workbench.apps.view", "file", "open a .rrd (or .mcap) in the Rerun viewer"),
+    "recover": ("workbench.apps.recover", "file", "rebuild a valid .mcap/.rrd from a killed recording"),
+    "topics": (None, None, "print the topic table"),
+}
+
+
+def usage() -> str:
+    lines = ["usage: workbench VERB [ARGS...]", "", "verbs:"]
+    lines += [f"  {v:8s} {h}" for v, (_, _, h) in VERBS.items()]
+    lines += ["", "ARGS are Hydra overrides (key=value, --multirun, --help, --cfg job)."]
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    if not argv or argv[0] in ("-h", "--help", "help"):
+        print(usage())
+        return 0
+    verb, args = argv[0], argv[1:]
+    if verb not in VERBS:
+        print(f"workbench: unknown verb {verb!r}\n\n{usage()}", file=sys.stderr)
+        return 2
+    module, positional, _ = VERBS[verb]
+    if verb == "topics":
+        from .record.topics import markdown_table
+
+        print(markdown_table())
+        return 0
+    if positional and args and "=" not in args[0] and not args[0].startswith("-"):
+        args = [f"{positional}='{args[0]}'", *args[1:]]  # quoted: paths may hold Hydra syntax
+    sys.argv = [f"workbench {verb}", *args]
+    importlib.import_module(module).main()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
