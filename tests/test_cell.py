@@ -94,18 +94,19 @@ def test_light_intensity_changes_the_image(config):
     assert means[1] > means[0] + 20
 
 
-def test_camera_projects_the_hole_centre_where_it_renders(config):
+@pytest.mark.parametrize("camera", ["overview", "closeup"])
+def test_camera_projects_points_where_it_renders_them(config, camera):
     cfg = config()
     with Cell(cfg.physics, cfg.cell) as cell:
-        cam = cell.cameras["top"]
-        hole = cell.parts["hole"]
+        cam, hole = cell.cameras[camera], cell.parts["hole"]
         x, y, _ = hole.pose()[0]
-        (u, v), = cam.project(np.array([[x, y, hole.top]]))
-        img = cam.render(cell.lights).astype(float)
-        # the hole block is blue: its pixels' centroid is near the projection of its top face's centre
-        blue = (img[:, :, 2] > img[:, :, 0] + 40)
-        ys, xs = np.nonzero(blue)
-        assert abs(xs.mean() - u) < 3 and abs(ys.mean() - v) < 3
+        r = hole.spec.extra["radius"] + hole.cfg.wall / 2  # the middle of the block's top face
+        ring = [(x + r * math.cos(a), y + r * math.sin(a), hole.top) for a in np.linspace(0, 2 * math.pi, 8, endpoint=False)]
+        img = cam.render(cell.lights).astype(int)
+        blue = lambda u, v: img[int(v), int(u), 2] > img[int(v), int(u), 0] + 30  # noqa: E731
+        assert sum(blue(u, v) for u, v in cam.project(np.array(ring))) >= 7
+        (u, v), = cam.project(np.array([[x + 25.0, y, 0.0]]))  # bare table beside the block
+        assert not blue(u, v)
 
 
 def test_reset_is_deterministic(config):
@@ -134,7 +135,7 @@ def test_butterworth_matches_scipy():
     ("cell.parts.hole.kind=washer", "cell.parts.hole.kind"),
     ("cell.parts.hole.segments=2", "cell.parts.hole.segments"),
     ("cell.manipulators.gantry.axes.z.type=linear", "cell.manipulators.gantry.axes.z.type"),
-    ("cell.cameras.top.encoding=bmp", "cell.cameras.top.encoding"),
+    ("cell.cameras.closeup.encoding=bmp", "cell.cameras.closeup.encoding"),
     ("physics.dt=0.5", "physics.dt"),
 ])
 def test_bad_module_config_names_the_key(config, override, key):
@@ -148,9 +149,9 @@ def test_bad_config_type_names_the_key(config):
     from hydra.errors import ConfigCompositionException
 
     with pytest.raises(ConfigCompositionException) as err:
-        config("cell.cameras.top.width=wide")
+        config("cell.cameras.closeup.width=wide")
     cause = str(err.value.__cause__)
-    assert "cell.cameras.top.width" in cause and "could not be converted to Integer" in cause
+    assert "cell.cameras.closeup.width" in cause and "could not be converted to Integer" in cause
 
 
 def test_unknown_part_field_names_the_key(config):

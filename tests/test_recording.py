@@ -33,7 +33,7 @@ def test_topics_counts_and_rates(recorded_run):
     with Recording.open(_demos(recorded_run)[0]) as rec:
         topics = rec.topics
         for name in ("/scene", "/tf", "/joint_states", "/io", "/wrench/wrist", "/wrench/wrist/filtered",
-                     "/camera/overview/image", "/camera/overview/calibration", "/camera/top/image",
+                     "/camera/overview/image", "/camera/overview/calibration", "/camera/closeup/image",
                      "/events", "/log"):
             assert topics[name].count > 0, name
             assert topics[name].schema == spec_for(name).kind.schema_name
@@ -50,7 +50,7 @@ def test_images_decode_to_the_configured_size(recorded_run):
         assert len(frames) == rec.topics["/camera/overview/image"].count
         t, img = frames[0]
         assert img.shape == (240, 320, 3) and img.dtype == np.uint8 and img.std() > 5
-        _, top = next(rec.images("top"))
+        _, top = next(rec.images("closeup"))
         assert top.shape == (240, 240, 3)
         with pytest.raises(RecordingError, match="no camera 'side'"):
             next(rec.images("side"))

@@ -1,5 +1,5 @@
 # Default cell: a 4-axis gantry (x, y, z, rz) with a wrist F/T sensor and a parallel gripper,
-# a peg and a block with a 0.1 mm clearance hole, two cameras and two lights. Units: mm, deg, kg.
+# a peg and a block with a 0.1 mm clearance hole, an overview and a close-up camera, two lights. Units: mm, deg, kg.
 defaults:
   - schema
   - _self_
@@ -35,13 +35,12 @@ cameras:
     position: [260.0, -260.0, 220.0]
     target: [0.0, 0.0, 20.0]
     rate: 10.0
-  top:
+  closeup:  # oblique view of the hole, below the gantry's carriages
     width: 240
     height: 240
-    fov_y: 35.0
-    position: [60.0, 0.0, 260.0]
-    target: [60.0, 0.0, 0.0]
-    up: [0.0, 1.0, 0.0]
+    fov_y: 30.0
+    position: [60.0, -70.0, 90.0]
+    target: [60.0, 20.0, 15.0]
     rate: 10.0
     encoding: png
 lights:

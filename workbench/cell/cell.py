@@ -80,6 +80,14 @@ class Cell:
                         for i, (name, cam) in enumerate(cell.cameras.items())}
         for body in [self.table] + [part.body for part in self.parts.values()]:
             p.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_DISABLE_SLEEPING, physicsClientId=c)
+        self.reset_clock()
+
+    def reset_clock(self, settle_steps: int = 10) -> None:
+        """Run a few steps so contacts and sensors hold real values, then start the clock at 0.
+        Call after moving parts (a teacher placing its part) so t = 0 is a state at rest."""
+        for _ in range(settle_steps):
+            self.step()
+        self.step_count = 0
 
     @property
     def time(self) -> float:

@@ -43,6 +43,7 @@ class PickAndInsert:
         self.start_xy = nominal + jitter
         self.start_yaw = self.part.cfg.yaw + rng.uniform(-cfg.start_jitter_yaw, cfg.start_jitter_yaw)
         self.part.place(self.start_xy, self.start_yaw)
+        cell.reset_clock()
         self.align_error = rng.normal(0.0, cfg.align_error_std, 2)
         self.symmetry = 90.0 if self.part.cfg.shape == "box" else 360.0
         self.result: dict = {}

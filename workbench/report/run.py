@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import RecordingError
-from ..record.reader import Recording, TopicInfo
+from ..record.reader import Recording
 
 
 def find_run(run: str, recordings_dir: str, name: str) -> Path:
@@ -53,12 +53,8 @@ class Demo:
         return f"demo_{self.index:03d}"
 
     @cached_property
-    def topics(self) -> dict[str, TopicInfo]:
-        return self.recording.topics  # Recording.topics rescans the file on every access
-
-    @cached_property
     def events(self) -> list[dict]:
-        return self.recording.events() if "/events" in self.topics else []
+        return self.recording.events() if "/events" in self.recording.topics else []
 
     @cached_property
     def phases(self) -> list[tuple[str, float, float]]:

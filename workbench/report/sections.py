@@ -52,7 +52,7 @@ def topics_table(run: Run) -> Iterable[Block]:
     yield Heading(f"Topics of {first.stem}")
     yield Table(["topic", "schema", "count", "rate [Hz]", "time range [s]"],
                 [[f"`{t.topic}`", t.schema, str(t.count), f"{t.rate:.1f}", f"{t.start:.3f} – {t.end:.3f}"]
-                 for t in first.topics.values()])
+                 for t in first.recording.topics.values()])
 
 
 def demo_details(run: Run, keyframes: int = 6) -> Iterable[Block]:
@@ -60,7 +60,7 @@ def demo_details(run: Run, keyframes: int = 6) -> Iterable[Block]:
     for demo in tqdm(run.demos, desc=f"report {run.experiment}", unit="demo"):
         rec, phases = demo.recording, demo.phases
         yield Heading(f"{demo.stem}: {demo.summary.get('outcome', '-')}")
-        topics = demo.topics
+        topics = rec.topics
         for sensor in rec.sensors:
             topic = f"/wrench/{sensor}/filtered"
             if topic in topics:
