@@ -9,7 +9,7 @@ import pybullet as p
 from omegaconf import OmegaConf
 
 from ..errors import ConfigError
-from .camera import Camera, Light
+from .camera import Camera, Light, egl_available
 from .geometry import BodySpec, Shape, create_body
 from .manipulator import Manipulator
 from .parts import build_part
@@ -58,6 +58,8 @@ class Cell:
                                     enableConeFriction=1, deterministicOverlappingPairs=1,
                                     physicsClientId=c)
         p.setGravity(0, 0, -physics.gravity, physicsClientId=c)
+        if any(cam.renderer == "egl" for cam in cell.cameras.values()):
+            egl_available(c)  # the plugin must be loaded before bodies exist, or it renders none
         self.dt = physics.dt
         self.step_count = 0
         tx, ty, tz = cell.table_size

@@ -42,9 +42,14 @@ class Shape:
             return {"shapeType": p.GEOM_CYLINDER, "radius": radius, cylinder_length_key: length, **frame}
         if self.kind == "convex" and cylinder_length_key == "height":
             return dict(shapeType=p.GEOM_MESH, vertices=[list(v) for v in self.vertices], **frame)
-        if self.kind == "convex":  # a visual mesh needs its triangles
+        if self.kind == "convex":  # a visual mesh needs triangles, and flat normals (EGL draws none without)
             pts, tris = self.triangles()
-            return dict(shapeType=p.GEOM_MESH, vertices=pts.tolist(), indices=tris.ravel().tolist(), **frame)
+            corners = pts[tris]  # (m, 3, 3): every triangle its own vertices
+            normals = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+            normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+            return dict(shapeType=p.GEOM_MESH, vertices=corners.reshape(-1, 3).tolist(),
+                        indices=list(range(3 * len(tris))), normals=np.repeat(normals, 3, axis=0).tolist(),
+                        **frame)
         raise ValueError(f"unknown shape kind {self.kind!r}")
 
     def triangles(self) -> tuple[np.ndarray, np.ndarray]:
