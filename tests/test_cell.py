@@ -95,10 +95,13 @@ def test_light_intensity_changes_the_image(config):
 
 
 @pytest.mark.parametrize("camera", ["overview", "closeup"])
-def test_camera_projects_points_where_it_renders_them(config, camera):
-    cfg = config()
+@pytest.mark.parametrize("renderer", ["tiny", "egl"])
+def test_camera_projects_points_where_it_renders_them(config, camera, renderer):
+    cfg = config(f"cell.cameras.{camera}.renderer={renderer}")
     with Cell(cfg.physics, cfg.cell) as cell:
         cam, hole = cell.cameras[camera], cell.parts["hole"]
+        if renderer == "egl" and cam.renderer != p.ER_BULLET_HARDWARE_OPENGL:
+            pytest.skip("the EGL renderer plugin does not load on this machine")
         x, y, _ = hole.pose()[0]
         r = hole.spec.extra["radius"] + hole.cfg.wall / 2  # the middle of the block's top face
         ring = [(x + r * math.cos(a), y + r * math.sin(a), hole.top) for a in np.linspace(0, 2 * math.pi, 8, endpoint=False)]

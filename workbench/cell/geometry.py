@@ -6,13 +6,18 @@ A body is a list of shapes in its own frame. The same list builds the PyBullet b
 
 from __future__ import annotations
 
+import hashlib
+import os
+import tempfile
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 import pybullet as p
 from scipy.spatial import ConvexHull
 
 IDENTITY = (0.0, 0.0, 0.0, 1.0)
+MESH_CACHE = Path(tempfile.gettempdir()) / "workbench-meshes"
 
 
 @dataclass(frozen=True)
@@ -42,15 +47,27 @@ class Shape:
             return {"shapeType": p.GEOM_CYLINDER, "radius": radius, cylinder_length_key: length, **frame}
         if self.kind == "convex" and cylinder_length_key == "height":
             return dict(shapeType=p.GEOM_MESH, vertices=[list(v) for v in self.vertices], **frame)
-        if self.kind == "convex":  # a visual mesh needs triangles, and flat normals (EGL draws none without)
-            pts, tris = self.triangles()
-            corners = pts[tris]  # (m, 3, 3): every triangle its own vertices
-            normals = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
-            normals /= np.linalg.norm(normals, axis=1, keepdims=True)
-            return dict(shapeType=p.GEOM_MESH, vertices=corners.reshape(-1, 3).tolist(),
-                        indices=list(range(3 * len(tris))), normals=np.repeat(normals, 3, axis=0).tolist(),
-                        **frame)
+        if self.kind == "convex":  # visual meshes come from a file: the EGL renderer draws no other
+            return dict(shapeType=p.GEOM_MESH, fileName=self.obj_file(), **frame)
         raise ValueError(f"unknown shape kind {self.kind!r}")
+
+    def obj_file(self) -> str:
+        """The convex shape as a flat-shaded Wavefront OBJ in a cache folder, named by its content."""
+        pts, tris = self.triangles()
+        corners = pts[tris]
+        normals = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+        normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+        lines = [f"v {x:.9g} {y:.9g} {z:.9g}" for x, y, z in pts]
+        lines += [f"vn {x:.9g} {y:.9g} {z:.9g}" for x, y, z in normals]
+        lines += [f"f {a + 1}//{i + 1} {b + 1}//{i + 1} {c + 1}//{i + 1}" for i, (a, b, c) in enumerate(tris)]
+        text = "\n".join(lines) + "\n"
+        path = MESH_CACHE / f"{hashlib.sha1(text.encode()).hexdigest()[:16]}.obj"
+        if not path.exists():
+            MESH_CACHE.mkdir(parents=True, exist_ok=True)
+            tmp = path.with_suffix(f".{os.getpid()}.tmp")
+            tmp.write_text(text)
+            os.replace(tmp, path)  # atomic: parallel jobs may write the same mesh
+        return str(path)
 
     def triangles(self) -> tuple[np.ndarray, np.ndarray]:
         """Vertices (n, 3) and outward triangles (m, 3) of a convex shape, in its local frame."""
