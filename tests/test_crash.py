@@ -42,10 +42,16 @@ def test_interrupt_leaves_finalized_files_with_every_step(tmp_path, sig):
         last = int(wrench.step.iloc[-1])
         assert list(wrench.step) == list(range(0, last + 1, 2))  # no step missing up to the end
         assert rec.table("/tf").step.iloc[-1] >= last - 10
+        final = _last_step(rec)
+        assert final - last <= 1  # the demo_end event is stamped at the interrupted step
     check = subprocess.run([str(VENV_BIN / "rerun"), "mcap", "check", str(mcap)], capture_output=True, text=True)
     assert check.returncode == 0, check.stdout
     df = rr.chunk.RrdReader(mcap.with_suffix(".rrd")).stream().collect().reader(index="step").to_pandas()
-    assert int(df["step"].max()) == last
+    assert int(df["step"].max()) == final
+
+
+def _last_step(rec) -> int:
+    return max(int(m.step) for t in rec.topics for m in rec.messages(t))
 
 
 def test_sigkill_then_recover(tmp_path):
@@ -64,7 +70,7 @@ def test_sigkill_then_recover(tmp_path):
         assert rec.manifest["seed"] == "0"
         steps = rec.table("/wrench/wrist").step
         assert list(steps) == list(range(0, int(steps.iloc[-1]) + 1, 2))  # complete chunks only, no gaps
-        last = max(int(m.step) for t in rec.topics for m in rec.messages(t))
+        last = _last_step(rec)
     check = subprocess.run([str(VENV_BIN / "rerun"), "mcap", "check", str(fixed)], capture_output=True, text=True)
     assert check.returncode == 0, check.stdout
     df = rr.chunk.RrdReader(fixed.with_suffix(".rrd")).stream().collect().reader(index="step").to_pandas()
