@@ -68,7 +68,7 @@ class Cell:
         self.table = create_body(c, table, (0, 0, -tz / 2))
         self.table_spec = table
         self.table_top = 0.0
-        self.manipulators = {name: Manipulator(c, name, m, physics.dt, physics.gravity)
+        self.manipulators = {name: Manipulator(c, name, m, physics.dt)
                              for name, m in cell.manipulators.items()}
         self.parts: dict[str, Part] = {}
         for name, node in cell.parts.items():

@@ -27,7 +27,7 @@ class Link:
 
 
 class Manipulator:
-    def __init__(self, client: int, name: str, cfg, dt: float, gravity: float):
+    def __init__(self, client: int, name: str, cfg, dt: float):
         self.client, self.name, self.cfg, self.dt = client, name, cfg, dt
         if not cfg.axes:
             raise ConfigError(f"cell.manipulators.{name}.axes", "expected at least one axis")
@@ -106,7 +106,7 @@ class Manipulator:
         if cfg.ft_sensor is not None:
             self.sensor = ForceTorqueSensor(client, self.body, self.palm_link, cfg.ft_sensor, dt)
         self._zeros = [0.0] * len(self.dof)
-        self._gravity = gravity
+        self._last_forces = list(self._zeros)  # joint forces applied in the last step
 
     # -- commanding ------------------------------------------------------------------------
     def servo(self, axis: str) -> AxisServo:
@@ -149,7 +149,7 @@ class Manipulator:
     def joint_states(self) -> list[tuple[str, float, float, float]]:
         """(name, position, velocity, effort) per axis in SI (m or rad, m/s or rad/s, N or N·m)."""
         q, qd = self.joint_positions()
-        forces = getattr(self, "_last_forces", self._zeros)
+        forces = self._last_forces
         names = [f"{self.name}/{a}" for a in self.axis_names]
         names += [f"{self.name}/{f}" for f in ("finger_left", "finger_right")][: len(self.finger_links)]
         out = []

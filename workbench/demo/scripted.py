@@ -60,7 +60,6 @@ class PickAndInsert:
 
     def _tcp_move(self, xyz=None, rz=None, speed_scale: float = 1.0) -> None:
         targets = self.m.cartesian(xyz) if xyz is not None else {}
-        targets = {k: v for k, v in targets.items()}
         if rz is not None:
             targets["rz"] = rz
         self.m.move(speed_scale=speed_scale, **targets)

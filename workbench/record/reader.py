@@ -109,16 +109,12 @@ class Recording:
     @property
     def manifest(self) -> dict:
         """The run manifest; ``config`` is the resolved YAML, ``packages`` a dict of versions."""
-        for _, meta in self._metadata():
+        for meta in self._reader.iter_metadata():
             if meta.name == "manifest":
                 out = dict(meta.metadata)
                 out["packages"] = json.loads(out.get("packages", "{}"))
                 return out
         raise RecordingError(f"{self.path}: no manifest metadata record")
-
-    def _metadata(self):
-        for record in self._reader.iter_metadata():
-            yield None, record
 
     def attachment(self, name: str) -> bytes:
         for att in self._reader.iter_attachments():

@@ -28,17 +28,15 @@ class RerunSink:
         self.rec = rr.RecordingStream("assembly-workbench", recording_id=recording_id)
         self.rec.save(self.path, default_blueprint=blueprint(cameras, sensors))
         self.rec.log("/", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
-        for s in sensors:
-            for suffix in ("force", "filtered/force"):
-                self.rec.log(f"/wrench/{s}/{suffix}", rr.SeriesLines(names=["fx", "fy", "fz"]), static=True)
-            for suffix in ("torque", "filtered/torque"):
-                self.rec.log(f"/wrench/{s}/{suffix}", rr.SeriesLines(names=["tx", "ty", "tz"]), static=True)
+        self._seen: set[str] = set()
         self._closed = False
 
     def write(self, topic: str, t_ns: int, step: int, payload) -> None:
         self.rec.set_time("step", sequence=step)
         self.rec.set_time("sim_time", duration=t_ns * 1e-9)
-        spec_for(topic).kind.to_rerun(self.rec, topic, payload)
+        first = topic not in self._seen
+        self._seen.add(topic)
+        spec_for(topic).kind.to_rerun(self.rec, topic, payload, first)
 
     def close(self) -> None:
         if not self._closed:

@@ -45,9 +45,6 @@ def _flatten(value, prefix: str = "") -> dict[str, float]:
     return out
 
 
-_NAMED: dict[int, set[str]] = {}  # recording -> entities whose series names were logged
-
-
 def _entity(topic: str) -> str:
     return topic.rstrip("/")
 
@@ -70,15 +67,15 @@ class Kind:
     def rows(self, payload) -> dict[str, float]:
         return _flatten(payload)
 
-    def to_rerun(self, rec: rr.RecordingStream, topic: str, payload) -> None:
-        """Every numeric field as one series of a single plot entity."""
+    def to_rerun(self, rec: rr.RecordingStream, topic: str, payload, first: bool) -> None:
+        """Every numeric field as one series of a single plot entity (``first``: the topic's
+        first message in this recording, when static parts such as series names are logged)."""
         rows = self.rows(payload)
         if not rows:
             return
         path = _entity(topic)
-        if path not in _NAMED.setdefault(id(rec), set()):
+        if first:
             rec.log(path, rr.SeriesLines(names=list(rows)), static=True)
-            _NAMED[id(rec)].add(path)
         rec.log(path, rr.Scalars(list(rows.values())))
 
 
@@ -106,7 +103,7 @@ class TransformsKind(Kind):
             out.update({f"{frame}.{k}": float(v) for k, v in zip(("qx", "qy", "qz", "qw"), q)})
         return out
 
-    def to_rerun(self, rec, topic, payload):
+    def to_rerun(self, rec, topic, payload, first):
         # one entity per frame at /<frame>, so cameras' images (/camera/<name>/image) sit under them
         for frame, pos, q in payload:
             rec.log(f"/{frame}", rr.Transform3D(translation=pos, quaternion=rr.Quaternion(xyzw=q)))
@@ -130,14 +127,12 @@ class JointStatesKind(Kind):
             out.update({f"{name}.position": q, f"{name}.velocity": v, f"{name}.effort": e})
         return out
 
-    def to_rerun(self, rec, topic, payload):
+    def to_rerun(self, rec, topic, payload, first):
         # one plot per quantity, one series per axis
-        names = [j[0] for j in payload]
         for i, quantity in enumerate(("position", "velocity", "effort"), start=1):
             path = f"{topic}/{quantity}"
-            if path not in _NAMED.setdefault(id(rec), set()):
-                rec.log(path, rr.SeriesLines(names=names), static=True)
-                _NAMED[id(rec)].add(path)
+            if first:
+                rec.log(path, rr.SeriesLines(names=[j[0] for j in payload]), static=True)
             rec.log(path, rr.Scalars([j[i] for j in payload]))
 
 
@@ -156,9 +151,11 @@ class WrenchKind(JsonKind):
         super().__init__("workbench.Wrench", {"type": "object", "properties": props,
                                               "required": list(self.FIELDS) + ["frame"]})
 
-    def to_rerun(self, rec, topic, payload):
-        rec.log(f"{topic}/force", rr.Scalars([payload[k] for k in self.FIELDS[:3]]))
-        rec.log(f"{topic}/torque", rr.Scalars([payload[k] for k in self.FIELDS[3:]]))
+    def to_rerun(self, rec, topic, payload, first):
+        for part, fields in (("force", self.FIELDS[:3]), ("torque", self.FIELDS[3:])):
+            if first:
+                rec.log(f"{topic}/{part}", rr.SeriesLines(names=list(fields)), static=True)
+            rec.log(f"{topic}/{part}", rr.Scalars([payload[k] for k in fields]))
 
 
 class ImageKind(Kind):
@@ -176,7 +173,7 @@ class ImageKind(Kind):
     def rows(self, payload):
         return {"bytes": float(len(payload["data"]))}
 
-    def to_rerun(self, rec, topic, payload):
+    def to_rerun(self, rec, topic, payload, first):
         rec.log(topic, rr.EncodedImage(contents=payload["data"], media_type=f"image/{payload['format']}"))
 
 
@@ -199,7 +196,7 @@ class CalibrationKind(Kind):
         k = payload["K"]
         return {"fx": k[0], "fy": k[4], "cx": k[2], "cy": k[5]}
 
-    def to_rerun(self, rec, topic, payload):
+    def to_rerun(self, rec, topic, payload, first):
         image = topic.rsplit("/", 1)[0] + "/image"
         rec.log(image, rr.Pinhole(image_from_camera=np.reshape(payload["K"], (3, 3)),
                                   resolution=[payload["width"], payload["height"]],
@@ -218,7 +215,7 @@ class EventsKind(JsonKind):
     def rows(self, payload):
         return {}
 
-    def to_rerun(self, rec, topic, payload):
+    def to_rerun(self, rec, topic, payload, first):
         rest = {k: v for k, v in payload.items() if k != "event"}
         rec.log(_entity(topic), rr.TextLog(f"{payload['event']} {json.dumps(rest, sort_keys=True)}",
                                            level="INFO"))
@@ -239,7 +236,7 @@ class LogKind(Kind):
     def rows(self, payload):
         return {}
 
-    def to_rerun(self, rec, topic, payload):
+    def to_rerun(self, rec, topic, payload, first):
         rec.log(_entity(topic), rr.TextLog(payload["message"], level=payload["level"]))
 
 
@@ -292,7 +289,7 @@ class SceneKind(Kind):
     def rows(self, payload):
         return {}
 
-    def to_rerun(self, rec, topic, payload):
+    def to_rerun(self, rec, topic, payload, first):
         for ent in payload:
             for i, prim in enumerate(ent["primitives"]):
                 path = f"/{ent['frame']}/geometry/{i}"
