@@ -163,8 +163,9 @@ def main() -> None:
         print()
         rows = [("camera", "W x H", "rate Hz", "encoding", "frames", "raw B/frame", "encoded B/frame", "raw/enc")]
         for name, (raw, enc, n) in sizes.items():
-            rows.append((name, f"{cameras[name].width}x{cameras[name].height}", f"{rates[name]:g}", encodings[name], f"{n}",
-                         f"{raw}", f"{enc:.0f}", f"{raw / enc:.1f}x" if enc else "-"))
+            size = f"{cameras[name].width}x{cameras[name].height}"
+            rows.append((name, size, f"{rates[name]:g}", encodings[name], f"{n}", f"{raw}", f"{enc:.0f}",
+                         f"{raw / enc:.1f}x" if enc else "-"))
         print(table(rows))
         if a_frames and any(a_frames[n] != sizes[n][2] for n in a_frames):
             print(f"NOTE: frames rendered by (a) {a_frames} differ from frames recorded by (b)")

@@ -88,7 +88,11 @@ def test_node_reader_agrees_with_python(recorded_run: Path, node_dir: Path, demo
         assert js["topics"][topic]["message_encoding"] == info.encoding, topic
         expected = "protobuf" if info.encoding == "protobuf" else "jsonschema"
         assert js["topics"][topic]["schema_encoding"] == expected, topic
-    for topic in ("/tf", "/joint_states", "/camera/overview/image", "/wrench/wrist"):
+    images = [t for t in topics if t.startswith("/camera/") and t.endswith("/image")]
+    assert images, list(topics)
+    for topic in ("/tf", "/joint_states", *images):
         assert js["topics"][topic]["count"] > 0, topic
+        assert js["topics"][topic]["message_encoding"] == "protobuf", topic
+    assert all(js["topics"][t]["schema_name"] == "foxglove.CompressedImage" for t in images)
     assert "manifest" in js["metadata"]
     assert [a["name"] for a in js["attachments"]] == ["config.yaml"]

@@ -103,11 +103,27 @@ class Writer:
         self.inbox, self.outbox = ctx.Queue(maxsize=queue_size), ctx.Queue()
         self.proc = ctx.Process(target=_writer_main, args=(self.inbox, self.outbox), daemon=True,
                                 name="workbench-writer")
-        self.proc.start()
+        with _spawn_start_method():
+            self.proc.start()
         self.batch_size, self.batch = batch, []
 
     def open(self, sink_specs: list[dict]) -> None:
-        self.inbox.put(("open", sink_specs))
+        self._send(("open", sink_specs))
+
+    def _send(self, msg) -> None:
+        """Put with a bounded wait, so a dead writer is an error, never a hang."""
+        while True:
+            try:
+                self.inbox.put(msg, timeout=1.0)
+                return
+            except queue.Full:
+                self._check_alive()
+
+    def _check_alive(self) -> None:
+        if not self.proc.is_alive():
+            self.inbox.cancel_join_thread()  # else exit waits forever on the queue's feeder thread
+            self._check()
+            raise RuntimeError(f"the recording writer died (exit code {self.proc.exitcode})")
 
     def put(self, topic: str, t_ns: int, step: int, payload) -> None:
         self.batch.append((topic, t_ns, step, payload))
@@ -116,7 +132,7 @@ class Writer:
 
     def flush(self) -> None:
         if self.batch:
-            self.inbox.put(("data", self.batch))
+            self._send(("data", self.batch))
             self.batch = []
         self._check()
 
@@ -131,27 +147,44 @@ class Writer:
     def close_files(self) -> None:
         """Write what is buffered and finalize the files; returns once they are complete."""
         self.flush()
-        self.inbox.put(("close",))
+        self._send(("close",))
         while True:
             try:
                 kind, detail = self.outbox.get(timeout=1.0)
             except queue.Empty:
-                if not self.proc.is_alive():
-                    raise RuntimeError("the recording writer died before closing its files") from None
+                self._check_alive()
                 continue
             if kind == "error":
                 raise RuntimeError(f"the recording writer failed:\n{detail}")
             return
 
     def shutdown(self) -> None:
-        self.inbox.put(("exit",))
-        self.proc.join(timeout=30)
+        if self.proc.is_alive():
+            self._send(("exit",))
+            self.proc.join(timeout=30)
+        else:
+            self.inbox.cancel_join_thread()
 
     def __enter__(self):
         return self
 
     def __exit__(self, *exc):
         self.shutdown()
+
+
+@contextmanager
+def _spawn_start_method():
+    """A spawned child inherits the parent's *global* start method; inside a joblib (loky) worker
+    that is 'loky', which the child cannot resolve. Present 'spawn' while starting the writer."""
+    current = mp.get_start_method(allow_none=True)
+    if current in (None, "fork", "spawn", "forkserver"):
+        yield
+        return
+    mp.set_start_method("spawn", force=True)
+    try:
+        yield
+    finally:
+        mp.set_start_method(current, force=True)
 
 
 def _period(rate: float, dt: float, key: str) -> int:
@@ -280,8 +313,10 @@ def record_demo(cfg, demo: int, stem: Path, writer: Writer, progress=None) -> di
         except DemoFailed as exc:
             outcome = "failed"
             sampler.log("ERROR", str(exc))
-        except KeyboardInterrupt:
-            outcome = "interrupted"
+        except BaseException as exc:  # Ctrl-C, SIGTERM, a cluster's time limit, a bug: finalize, re-raise
+            outcome = "interrupted" if isinstance(exc, (KeyboardInterrupt, SystemExit)) else "error"
+            if outcome == "error":
+                sampler.log("ERROR", f"{type(exc).__name__}: {exc}")
             raise
         finally:
             sampler.emit("/events", {"event": "demo_end", "demo": demo, "outcome": outcome, **result})
@@ -306,7 +341,7 @@ def record_run(cfg, out_dir: Path) -> dict:
             for demo in progress:
                 run["demos"].append(record_demo(cfg, demo, out_dir / f"demo_{demo:03d}", writer, progress))
                 (out_dir / "run.json").write_text(json.dumps(run, indent=2))
-        except KeyboardInterrupt:
+        except BaseException:
             run["interrupted"] = True
             (out_dir / "run.json").write_text(json.dumps(run, indent=2))
             raise
