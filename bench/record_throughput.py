@@ -7,9 +7,9 @@
 Prints steps/s of both, the ratio b/a (goal >= 0.9), MB/s written by (b), and bytes per camera
 frame raw (H*W*3) against encoded (mean CompressedImage payload read back from the MCAP file).
 
-    .venv/bin/python bench/record_throughput.py --demos 2 --seed 0 [--out DIR] [override ...]
+    .venv/bin/python bench/record_throughput.py --demos 4 --seed 0 [--repeat 2] [--out DIR] [override ...]
 
-Extra positional arguments are Hydra overrides of ``conf/config.yaml`` (``cell.cameras.top.rate=30``).
+Extra positional arguments are Hydra overrides of ``conf/config.yaml`` (``cell.cameras.closeup.rate=30``).
 """
 
 from __future__ import annotations
@@ -110,9 +110,11 @@ def table(rows: list[tuple[str, ...]]) -> str:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--demos", type=int, default=2)
+    ap.add_argument("--demos", type=int, default=4)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--out", type=Path, default=None, help="where (b) records (default: a temp dir)")
+    ap.add_argument("--repeat", type=int, default=2,
+                    help="run (a) and (b) alternately this often and keep each one's best wall time")
     ap.add_argument("overrides", nargs="*", help="Hydra overrides of conf/config.yaml")
     args = ap.parse_args()
 
@@ -125,8 +127,13 @@ def main() -> None:
     else:
         out = args.out
     try:
-        a_steps, a_wall, a_frames = bare_loop(cfg)
-        b_steps, b_wall, run = recorded_loop(cfg, out)
+        a_walls, b_walls = [], []
+        for i in range(max(1, args.repeat)):  # alternate, so background load hits both alike
+            a_steps, wall, a_frames = bare_loop(cfg)
+            a_walls.append(wall)
+            b_steps, wall, run = recorded_loop(cfg, out / f"try{i}")
+            b_walls.append(wall)
+        a_wall, b_wall = min(a_walls), min(b_walls)
         files = [Path(d[k]) for d in run["demos"] for k in ("mcap", "rrd") if d.get(k)]
         written = sum(f.stat().st_size for f in files)
         mcap_bytes = sum(f.stat().st_size for f in files if f.suffix == ".mcap")
@@ -141,6 +148,8 @@ def main() -> None:
         print(f"record throughput: {cfg.name}, seed {args.seed}, {args.demos} demos, "
               f"physics dt {float(cfg.physics.dt) * 1e3:g} ms, {sim_s:.1f} s of sim time")
         outcomes = ", ".join(d["outcome"] for d in run["demos"])
+        print("wall s of every try: (a) " + ", ".join(f"{w:.2f}" for w in a_walls)
+              + "; (b) " + ", ".join(f"{w:.2f}" for w in b_walls) + "  (best of each below)")
         print(f"outcomes (b): {outcomes}" + ("" if a_steps == b_steps else
                                             f"   NOTE: step counts differ (a {a_steps}, b {b_steps})"))
         print()

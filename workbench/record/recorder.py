@@ -1,22 +1,18 @@
 """Record demonstrations: step the cell, sample every topic at its rate, write both sinks.
 
-The simulation thread only renders and snapshots; a writer thread encodes images and feeds the
-MCAP and Rerun sinks. Ctrl-C / SIGTERM stop the run cleanly: the demo in progress is closed with
+The simulation thread only renders and snapshots; a writer process (``writer.py``) encodes images
+and feeds the MCAP and Rerun sinks. Ctrl-C / SIGTERM stop the run cleanly: the demo in progress is closed with
 ``outcome: interrupted`` and both files are finalized with every step recorded so far.
 """
 
 from __future__ import annotations
 
 import json
-import multiprocessing as mp
-import os
-import queue
 import signal
 import threading
 from contextlib import contextmanager
 from pathlib import Path
 
-import cv2
 import numpy as np
 from omegaconf import OmegaConf
 from tqdm import tqdm
@@ -26,166 +22,7 @@ from ..demo import DemoFailed, PickAndInsert
 from ..errors import ConfigError
 from ..units import M_PER_UNIT, N_PER_UNIT, NM_PER_UNIT, NS_PER_S
 from .manifest import build_manifest
-from .mcap_sink import McapSink
-from .rerun_sink import RerunSink
-
-def encode_image(image: np.ndarray, encoding: str, quality: int) -> bytes:
-    bgr = np.ascontiguousarray(image[:, :, ::-1])
-    params = [cv2.IMWRITE_JPEG_QUALITY, quality] if encoding == "jpeg" else []
-    ok, buf = cv2.imencode(".jpg" if encoding == "jpeg" else ".png", bgr, params)
-    if not ok:
-        raise RuntimeError(f"could not encode a {image.shape} image as {encoding}")
-    return buf.tobytes()
-
-
-def _open_sink(spec: dict):
-    spec = dict(spec)
-    kind = spec.pop("type")
-    return McapSink(**spec) if kind == "mcap" else RerunSink(**spec)
-
-
-def _writer_main(inbox, outbox) -> None:
-    """The writer process: opens sinks, encodes images, writes samples, closes on request.
-
-    It ignores SIGINT/SIGTERM (the parent decides when a recording ends) and closes its files
-    cleanly if the parent dies, since its inbox then runs dry with no parent left."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_IGN)
-    parent = os.getppid()
-    sinks: list = []
-    while True:
-        try:
-            msg = inbox.get(timeout=1.0)
-        except queue.Empty:
-            if os.getppid() != parent:
-                msg = ("close",)
-            else:
-                continue
-        except (EOFError, OSError):
-            msg = ("close",)
-        try:
-            if msg[0] == "open":
-                sinks = [_open_sink(spec) for spec in msg[1]]
-            elif msg[0] == "data":
-                for topic, t_ns, step, payload in msg[1]:
-                    if isinstance(payload, dict) and "image" in payload:
-                        payload = {"frame_id": payload["frame_id"], "format": payload["format"],
-                                   "data": encode_image(payload["image"], payload["format"], payload["quality"])}
-                    for sink in sinks:
-                        sink.write(topic, t_ns, step, payload)
-            elif msg[0] == "close":
-                for sink in sinks:
-                    sink.close()
-                sinks = []
-                outbox.put(("closed", None))
-            elif msg[0] == "exit":
-                return
-        except BaseException:  # noqa: BLE001 - reported to the parent, which raises it
-            import traceback
-
-            for sink in sinks:
-                try:
-                    sink.close()
-                except BaseException:  # noqa: BLE001
-                    pass
-            sinks = []
-            outbox.put(("error", traceback.format_exc()))
-        if os.getppid() != parent and msg[0] == "close":
-            return
-
-
-class Writer:
-    """Feeds the sinks from a separate process, so encoding and writing run beside the
-    simulation instead of competing with it for the GIL. Samples go over in batches."""
-
-    def __init__(self, queue_size: int, batch: int = 64):
-        ctx = mp.get_context("spawn")
-        self.inbox, self.outbox = ctx.Queue(maxsize=queue_size), ctx.Queue()
-        self.proc = ctx.Process(target=_writer_main, args=(self.inbox, self.outbox), daemon=True,
-                                name="workbench-writer")
-        with _spawn_start_method():
-            self.proc.start()
-        self.batch_size, self.batch = batch, []
-
-    def open(self, sink_specs: list[dict]) -> None:
-        self._send(("open", sink_specs))
-
-    def _send(self, msg) -> None:
-        """Put with a bounded wait, so a dead writer is an error, never a hang."""
-        while True:
-            try:
-                self.inbox.put(msg, timeout=1.0)
-                return
-            except queue.Full:
-                self._check_alive()
-
-    def _check_alive(self) -> None:
-        if not self.proc.is_alive():
-            self.inbox.cancel_join_thread()  # else exit waits forever on the queue's feeder thread
-            self._check()
-            raise RuntimeError(f"the recording writer died (exit code {self.proc.exitcode})")
-
-    def put(self, topic: str, t_ns: int, step: int, payload) -> None:
-        self.batch.append((topic, t_ns, step, payload))
-        if len(self.batch) >= self.batch_size:
-            self.flush()
-
-    def flush(self) -> None:
-        if self.batch:
-            self._send(("data", self.batch))
-            self.batch = []
-        self._check()
-
-    def _check(self) -> None:
-        try:
-            kind, detail = self.outbox.get_nowait()
-        except queue.Empty:
-            return
-        if kind == "error":
-            raise RuntimeError(f"the recording writer failed:\n{detail}")
-
-    def close_files(self) -> None:
-        """Write what is buffered and finalize the files; returns once they are complete."""
-        self.flush()
-        self._send(("close",))
-        while True:
-            try:
-                kind, detail = self.outbox.get(timeout=1.0)
-            except queue.Empty:
-                self._check_alive()
-                continue
-            if kind == "error":
-                raise RuntimeError(f"the recording writer failed:\n{detail}")
-            return
-
-    def shutdown(self) -> None:
-        if self.proc.is_alive():
-            self._send(("exit",))
-            self.proc.join(timeout=30)
-        else:
-            self.inbox.cancel_join_thread()
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.shutdown()
-
-
-@contextmanager
-def _spawn_start_method():
-    """A spawned child inherits the parent's *global* start method; inside a joblib (loky) worker
-    that is 'loky', which the child cannot resolve. Present 'spawn' while starting the writer."""
-    current = mp.get_start_method(allow_none=True)
-    if current in (None, "fork", "spawn", "forkserver"):
-        yield
-        return
-    mp.set_start_method("spawn", force=True)
-    try:
-        yield
-    finally:
-        mp.set_start_method(current, force=True)
-
+from .writer import Writer
 
 def _period(rate: float, dt: float, key: str) -> int:
     if rate <= 0 or rate > 1.0 / dt + 1e-9:

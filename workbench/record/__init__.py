@@ -1,0 +1,1 @@
+"""Recording: the topic table, MCAP and Rerun sinks, the recorder, the reader, recovery."""
