@@ -90,3 +90,14 @@ def test_sweep_with_submitit_local(tmp_path):
 def test_sweep_with_joblib(tmp_path):
     sweep = run_sweep(tmp_path, "joblib", f"hydra.launcher.n_jobs={len(SEEDS)}")
     check_jobs(sweep)
+    # the sweep's report: a page aggregating the jobs (mean ± std over seeds), one report per job
+    reports = tmp_path / "reports"
+    out = subprocess.run([str(WORKBENCH), "report", f"run={sweep}", f"out_dir={reports}"], capture_output=True,
+                         text=True, timeout=TIMEOUT_S)
+    assert out.returncode == 0, _readable(out.stderr)
+    page = reports / "pick_insert" / sweep.name
+    md = (page / "index.md").read_text()
+    assert "Aggregate over seeds" in md and "| (all jobs) | 2 |" in md and "| `seed=1` |" in md, md
+    assert all((page / str(i) / "index.html").exists() for i in range(len(SEEDS)))
+    html = (page / "index.html").read_text()
+    assert '<a href="0/index.html">0</a>' in html

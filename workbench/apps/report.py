@@ -14,11 +14,16 @@ register()
 
 @hydra.main(config_path=CONF_DIR, config_name="report", version_base="1.3")
 def main(cfg) -> None:
-    from ..report import build_report, find_run, read_summary
+    from ..report import build_report, build_sweep_report, find_run, is_sweep, read_summary
+    from ..report.sweep import job_dirs
 
     run_dir = find_run(cfg.run, cfg.recordings_dir, cfg.name)
-    experiment = read_summary(run_dir).get("experiment", cfg.name)
-    page = build_report(run_dir, Path(cfg.out_dir) / experiment, keyframes=cfg.keyframes)
+    if is_sweep(run_dir):  # reports/<experiment>/<sweep dir name>/, one sub-report per job
+        experiment = read_summary(job_dirs(run_dir)[0]).get("experiment", cfg.name)
+        page = build_sweep_report(run_dir, Path(cfg.out_dir) / experiment / run_dir.name, cfg.keyframes)
+    else:
+        experiment = read_summary(run_dir).get("experiment", cfg.name)
+        page = build_report(run_dir, Path(cfg.out_dir) / experiment, keyframes=cfg.keyframes)
     print(f"report of {run_dir}:\n  {page}\n  {page.with_name('index.md')}")
 
 

@@ -1,5 +1,6 @@
 """A report as a list of blocks, written once as Markdown (figures as files beside it) and once
-as self-contained HTML (figures as base64 data URIs). Text may hold `inline code` in backticks."""
+as self-contained HTML (figures as base64 data URIs). Text may hold `inline code` in backticks
+and [links](other/index.md)."""
 
 from __future__ import annotations
 
@@ -40,7 +41,10 @@ Block = Heading | Para | Table | Figure
 
 
 def _inline_html(text: str) -> str:
-    return re.sub(r"`([^`]*)`", r"<code>\1</code>", html.escape(str(text), quote=False))
+    """`code` and [links](page.md); a link to a Markdown page points at its HTML twin."""
+    out = re.sub(r"`([^`]*)`", r"<code>\1</code>", html.escape(str(text), quote=False))
+    return re.sub(r"\[([^\]]*)\]\(([^)\s]*?)(\.md)?\)",
+                  lambda m: f'<a href="{m[2]}{".html" if m[3] else ""}">{m[1]}</a>', out)
 
 
 def _cell_md(text: str) -> str:

@@ -14,20 +14,28 @@ from ..errors import RecordingError
 from ..record.reader import Recording
 
 
+def is_sweep(path: Path) -> bool:
+    """A `--multirun` sweep directory: no run.json of its own, jobs with one below it."""
+    return not (path / "run.json").is_file() and any(path.glob("*/run.json"))
+
+
 def find_run(run: str, recordings_dir: str, name: str) -> Path:
-    """``run`` as a run directory (a .mcap/.rrd means its folder); empty = the newest run of ``name``."""
+    """``run`` as a run or sweep directory (a .mcap/.rrd means its folder); empty = the newest run
+    of ``name`` (the whole sweep, when that run is a sweep's job)."""
     if run:
         path = Path(run)
         path = path.parent if path.suffix in (".mcap", ".rrd") else path
-        if not (path / "run.json").is_file():
-            raise RecordingError(f"{path}: not a run directory (no run.json); pass run=<dir of `workbench record`>")
+        if not (path / "run.json").is_file() and not is_sweep(path):
+            raise RecordingError(f"{path}: not a run directory (no run.json) nor a sweep (no */run.json); "
+                                 f"pass run=<dir of `workbench record`>")
         return path
     base = Path(recordings_dir) / name
     found = sorted(base.rglob("run.json"), key=lambda p: p.stat().st_mtime) if base.is_dir() else []
     if not found:
         raise RecordingError(f"{base}: no run (no run.json below it); record one with `workbench record`, "
                              f"or pass run=<dir>")
-    return found[-1].parent
+    newest = found[-1].parent
+    return newest.parent if is_sweep(newest.parent) else newest
 
 
 def read_summary(run_dir: Path) -> dict:
