@@ -68,3 +68,10 @@ def test_find_run(tmp_path):
         find_run("", str(tmp_path), "other")
     with pytest.raises(RecordingError, match="no run.json"):
         find_run(str(tmp_path), "", "")
+    # the newest run is a sweep's job: the sweep is reported; an experiment folder is no sweep
+    (base / "multirun_x" / "multirun.yaml").write_text("{}")
+    os.utime(base / "multirun_x/0/run.json", (2_000, 2_000))
+    assert find_run("", str(tmp_path), "pick_insert") == base / "multirun_x"
+    assert find_run(str(base / "multirun_x"), "", "") == base / "multirun_x"
+    with pytest.raises(RecordingError, match="nor a sweep"):
+        find_run(str(base), "", "")

@@ -15,8 +15,8 @@ from ..record.reader import Recording
 
 
 def is_sweep(path: Path) -> bool:
-    """A `--multirun` sweep directory: no run.json of its own, jobs with one below it."""
-    return not (path / "run.json").is_file() and any(path.glob("*/run.json"))
+    """A `--multirun` sweep directory: Hydra's multirun.yaml, and jobs with a run.json below it."""
+    return (path / "multirun.yaml").is_file() and any(path.glob("*/run.json"))
 
 
 def find_run(run: str, recordings_dir: str, name: str) -> Path:
