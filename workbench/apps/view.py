@@ -23,7 +23,7 @@ def viewer_command(path: Path, web: bool) -> list[str]:
     if path.suffix not in (".rrd", ".mcap"):
         raise RecordingError(f"{path}: expected a .rrd or .mcap file")
     rerun = shutil.which("rerun") or str(Path(sys.executable).with_name("rerun"))
-    return [rerun, *(["--web-viewer"] if web else []), str(path)]
+    return [rerun, *(["--serve-web"] if web else []), str(path)]  # serve-web: host it, open no browser
 
 
 @hydra.main(config_path=CONF_DIR, config_name="file", version_base="1.3")
