@@ -1,1 +1,13 @@
-"""Recording: the topic table, MCAP and Rerun sinks, the recorder, the reader, recovery."""
+"""Recording: the topic table, MCAP and Rerun sinks, the recorder, the reader, recovery.
+
+``from workbench.record import Recording`` works; the reader is imported only when asked for, so
+the writer process (which imports this package) stays light.
+"""
+
+
+def __getattr__(name: str):
+    if name == "Recording":
+        from .reader import Recording
+
+        return Recording
+    raise AttributeError(name)

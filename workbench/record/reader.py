@@ -19,6 +19,11 @@ from ..errors import RecordingError
 from .topics import spec_for
 
 
+def decode_image(data: bytes) -> np.ndarray:
+    """JPEG/PNG bytes -> RGB image (H, W, 3) uint8."""
+    return cv2.imdecode(np.frombuffer(data, np.uint8), cv2.IMREAD_COLOR)[:, :, ::-1]
+
+
 @dataclass(frozen=True)
 class TopicInfo:
     topic: str
@@ -152,15 +157,16 @@ class Recording:
     def events(self) -> list[dict]:
         return [{"time": m.time, **m.payload} for m in self.messages("/events")]
 
-    def images(self, camera: str) -> Iterator[tuple[float, np.ndarray]]:
-        """(sim time, RGB image) for every frame of a camera, decoded."""
+    def frames(self, camera: str) -> Iterator[tuple[float, bytes]]:
+        """(sim time, encoded JPEG/PNG bytes) for every frame of a camera, not decoded."""
         topic = f"/camera/{camera}/image"
         if topic not in self.topics:
-            cams = [t.split("/")[2] for t in self.topics if t.startswith("/camera/") and t.endswith("/image")]
-            raise RecordingError(f"{self.path}: no camera {camera!r}; it has: {', '.join(cams)}")
-        for m in self.messages(topic):
-            bgr = cv2.imdecode(np.frombuffer(m.payload["data"], np.uint8), cv2.IMREAD_COLOR)
-            yield m.time, bgr[:, :, ::-1]
+            raise RecordingError(f"{self.path}: no camera {camera!r}; it has: {', '.join(self.cameras)}")
+        return ((m.time, m.payload["data"]) for m in self.messages(topic))
+
+    def images(self, camera: str) -> Iterator[tuple[float, np.ndarray]]:
+        """(sim time, RGB image) for every frame of a camera, decoded."""
+        return ((t, decode_image(data)) for t, data in self.frames(camera))
 
     @property
     def cameras(self) -> list[str]:

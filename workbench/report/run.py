@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import RecordingError
-from ..record.reader import Recording
+from ..record.reader import Recording, decode_image
 
 
 def is_sweep(path: Path) -> bool:
@@ -75,11 +75,11 @@ class Demo:
         """(time, phase, RGB image) of the frame nearest each of ``times``, in one pass over the camera."""
         times = np.asarray(times, float)
         best: list = [None] * len(times)
-        for t, image in self.recording.images(camera):
+        for t, data in self.recording.frames(camera):  # decode only the frames kept
             for i, target in enumerate(times):
                 if best[i] is None or abs(t - target) < abs(best[i][0] - target):
-                    best[i] = (t, image)
-        return [(t, phase_at(self.phases, t), image) for t, image in filter(None, best)]
+                    best[i] = (t, data)
+        return [(t, phase_at(self.phases, t), decode_image(data)) for t, data in filter(None, best)]
 
 
 def phase_at(phases, t: float) -> str:
