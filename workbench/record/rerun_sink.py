@@ -14,8 +14,10 @@ NON_SPATIAL = ("/wrench/**", "/joint_states/**", "/io/**", "/events/**", "/log/*
 def blueprint(cameras: list[str], sensors: list[str]) -> rrb.Blueprint:
     scene = rrb.Spatial3DView(name="cell", origin="/", contents=["+ /**"] + [f"- {p}" for p in NON_SPATIAL])
     views = [rrb.Spatial2DView(name=c, origin=f"/camera/{c}/image") for c in cameras]
+    whole = rrb.TimeAxis(view_range=rrb.TimeRange(start=rrb.TimeRangeBoundary.infinite(),
+                                                  end=rrb.TimeRangeBoundary.infinite()))  # the whole demo
     plots = [rrb.TimeSeriesView(name=f"{s} force (N)", origin=f"/wrench/{s}",
-                                contents=[f"/wrench/{s}/force", f"/wrench/{s}/filtered/force"])
+                                contents=[f"/wrench/{s}/force", f"/wrench/{s}/filtered/force"], axis_x=whole)
              for s in sensors]
     logs = rrb.TextLogView(name="events", origin="/", contents=["/events", "/log"])
     right = rrb.Vertical(*([rrb.Horizontal(*views)] if views else []), *plots, logs)
