@@ -1,8 +1,8 @@
 """Record demonstrations: step the cell, sample every topic at its rate, write both sinks.
 
 The simulation thread only renders and snapshots; a writer process (``writer.py``) encodes images
-and feeds the MCAP and Rerun sinks. Ctrl-C / SIGTERM stop the run cleanly: the demo in progress is closed with
-``outcome: interrupted`` and both files are finalized with every step recorded so far.
+and feeds the MCAP and Rerun sinks. Ctrl-C / SIGTERM stop the run cleanly: the demo in progress is
+closed with ``outcome: interrupted`` and both files are finalized with every step recorded so far.
 """
 
 from __future__ import annotations
@@ -24,6 +24,7 @@ from ..units import M_PER_UNIT, N_PER_UNIT, NM_PER_UNIT, NS_PER_S
 from .manifest import build_manifest
 from .writer import Writer
 
+
 def _period(rate: float, dt: float, key: str) -> int:
     if rate <= 0 or rate > 1.0 / dt + 1e-9:
         raise ConfigError(key, f"got {rate} Hz, expected 0 < rate <= {1.0 / dt:g} Hz (1 / physics.dt)")
@@ -31,6 +32,7 @@ def _period(rate: float, dt: float, key: str) -> int:
 
 
 def scene_payload(cell: Cell) -> list[dict]:
+    """The /scene payload: every body's shapes in its own frame, in metres."""
     out = []
     for frame, shapes in cell.scene():
         prims = []
