@@ -1,0 +1,110 @@
+"""AMP scripts: Table 1's motion numbers, the parser's errors, and properties over any text."""
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from workbench.amp import SPECS, Instruction, Script, ScriptError, parse
+from workbench.amp.language import AXIS_MOTION, IMAGE_PROGRAMS, IO_MOTION, LIGHTS
+
+ALL = """# every instruction once
+RobotMove tray_above speed=200
+AxisMove 2 1.5
+AxisMove 5 -12.5
+AxisMove 7 30
+IO manipulator on
+IO fixture off
+IO aemm on
+LightSource lower 0.4   # basal part
+ImageProcessing pose_error
+AdjustWithResult
+ForceControlAxis 6 -4.0 0.5 2.0
+RobotAdjusting
+"""
+
+
+def test_motion_numbers_follow_table_1():
+    assert parse(ALL).motions == [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12]
+
+
+def test_arguments_are_typed_and_named():
+    script = parse(ALL, source="all.amp")
+    first, force = script.instructions[0], script.instructions[-2]
+    assert first.args == {"point": "tray_above", "speed": 200.0} and first.line == 2
+    assert force.args == {"axis": 6, "position": -4.0, "force_min": 0.5, "force_max": 2.0, "speed": None}
+    assert parse("AxisMove position=3 axis=1").instructions[0].args["axis"] == 1
+    assert script.source == "all.amp" and len(script) == 12
+
+
+@pytest.mark.parametrize("line, col, expected", [
+    ("RobotMov home", 1, "did you mean RobotMove?"),
+    ("AxisMove 8 1.0", 10, "axis: an axis number"),
+    ("AxisMove 1", 12, "position: a number"),
+    ("AxisMove 1 fast", 12, "position: a number"),
+    ("AxisMove 1 nan", 12, "position: a number"),
+    ("AxisMove 1 2 3", 14, "end of line"),
+    ("AxisMove 1 2 speed=0", 20, "speed: a number > 0"),
+    ("AxisMove 1 2 axis=3", 14, "axis given once"),
+    ("AxisMove 1 2 sped=3", 14, "an argument of AxisMove"),
+    ("IO gripper on", 4, "device: one of manipulator"),
+    ("IO fixture maybe", 12, "state: on or off"),
+    ("LightSource upper -1", 19, "intensity: a number >= 0"),
+    ("ImageProcessing blobs", 17, "program: one of tray_pose, pose_error"),
+    ("ForceControlAxis 6 1 3 2", 1, "force_min <= force_max"),
+    ("RobotMove 3d-point", 11, "point: a name"),
+])
+def test_errors_name_line_column_and_what_was_expected(line, col, expected):
+    with pytest.raises(ScriptError) as err:
+        parse(f"# header\n{line}\n", source="bad.amp")
+    e = err.value
+    assert (e.source, e.line, e.col) == ("bad.amp", 2, col) and expected in e.expected
+    assert str(e).startswith(f"bad.amp:2:{col}: expected ")
+
+
+def test_every_malformed_line_is_reported():
+    with pytest.raises(ScriptError) as err:
+        parse("AxisMove 9 1\nRobotMove home\nIO fixture maybe\n\nFoo\n")
+    assert [p.line for p in err.value.errors] == [1, 3, 5]
+    assert err.value.line == 1
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.text())
+def test_any_text_parses_or_fails_with_a_structured_error(text):
+    try:
+        script = parse(text, source="fuzz")
+    except ScriptError as e:
+        lines = text.splitlines()
+        assert e.errors and all(1 <= p.line <= len(lines) and p.col >= 1 and p.expected for p in e.errors)
+        assert [p.line for p in e.errors] == sorted({p.line for p in e.errors})  # one per line
+    else:
+        assert isinstance(script, Script) and all(i.name in SPECS for i in script)
+
+
+def _instructions():
+    num = st.floats(-500, 500, allow_nan=False).map(lambda v: round(v, 3))
+    pos = st.floats(0.001, 500, allow_nan=False).map(lambda v: round(v, 3))
+    point = st.from_regex(r"[A-Za-z_][A-Za-z0-9_]{0,8}", fullmatch=True)
+    return st.one_of(
+        st.builds(lambda p, s: Instruction("RobotMove", {"point": p, "speed": s}), point, st.none() | pos),
+        st.builds(lambda a, x, s: Instruction("AxisMove", {"axis": a, "position": x, "speed": s}),
+                  st.sampled_from(sorted(AXIS_MOTION)), num, st.none() | pos),
+        st.builds(lambda d, on: Instruction("IO", {"device": d, "state": on}), st.sampled_from(sorted(IO_MOTION)),
+                  st.booleans()),
+        st.builds(lambda l, i: Instruction("LightSource", {"light": l, "intensity": i}), st.sampled_from(LIGHTS), pos),
+        st.builds(lambda p: Instruction("ImageProcessing", {"program": p}), st.sampled_from(IMAGE_PROGRAMS)),
+        st.just(Instruction("AdjustWithResult", {})),
+        st.builds(lambda a, x, lo, d: Instruction("ForceControlAxis", {"axis": a, "position": x, "force_min": lo,
+                                                                       "force_max": round(lo + d, 3), "speed": None}),
+                  st.sampled_from(sorted(AXIS_MOTION)), num, pos, pos),
+        st.just(Instruction("RobotAdjusting", {})),
+    )
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(_instructions(), max_size=20))
+def test_scripts_round_trip_through_text(instructions):
+    script = Script(tuple(instructions))
+    again = parse(script.text())
+    assert [(i.name, i.args) for i in again] == [(i.name, i.args) for i in instructions]
+    assert again.motions == script.motions

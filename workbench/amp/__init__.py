@@ -1,0 +1,10 @@
+"""Assembly motion primitives (seed 000, Table 1): the instruction set and its script format.
+
+``parse(text, source=...) -> Script`` raises ``ScriptError`` (``.source``, ``.line``, ``.col``,
+``.expected``); ``Script.motions`` is the motion-number sequence the learners use.
+"""
+
+from .language import MOTION_NAMES, SPECS, Instruction, Script
+from .parser import ScriptError, parse, parse_file
+
+__all__ = ["MOTION_NAMES", "SPECS", "Instruction", "Script", "ScriptError", "parse", "parse_file"]
