@@ -13,6 +13,7 @@ import pybullet as p
 
 from ..errors import ConfigError
 from .geometry import IDENTITY, Shape
+from .gripper import Gripper
 from .sensors import ForceTorqueSensor
 from .servo import AxisServo
 
@@ -60,7 +61,7 @@ class Manipulator:
         self.finger_links: list[int] = []
         g = cfg.gripper
         if g is not None or cfg.ft_sensor is not None:
-            palm = g.palm_size if g is not None else [20.0, 20.0, 8.0]
+            palm = g.palm_size if g is not None else [20.0, 20.0, 8.0]  # a bare sensor flange
             palm_mass = g.mass if g is not None else 0.1
             last = cfg.axes[self.axis_names[-1]]
             shape = Shape("box", tuple(s / 2 for s in palm), color=(0.25, 0.25, 0.28, 1.0))
@@ -100,7 +101,6 @@ class Manipulator:
         self.servos = [AxisServo(k, a, mass_matrix[i, i]) for i, (k, a) in enumerate(cfg.axes.items())]
         self.gripper = None
         if g is not None:
-            from .gripper import Gripper
             self.gripper = Gripper(self, g, [mass_matrix[i, i] for i in range(len(self.servos), len(self.dof))])
         self.sensor = None
         if cfg.ft_sensor is not None:
