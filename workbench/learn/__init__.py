@@ -1,0 +1,1 @@
+"""Offline learners on recorded demonstrations (sklearn-style: fit, then generate / predict)."""
