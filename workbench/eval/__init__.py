@@ -1,0 +1,1 @@
+"""Evaluation metrics: BLEU of generated motion sequences, and what later issues add."""

@@ -1,0 +1,31 @@
+"""BLEU of a generated motion sequence against demonstrations (seed 000, eq. 11), by sacrebleu.
+
+Motion numbers are the tokens (no tokenizer). The n-gram order and the smoothing are fixed per
+call and printed in reports (``settings``): unsmoothed 4-gram BLEU is 0 whenever no 4-gram matches,
+which is common on sequences of 5-13 symbols.
+"""
+
+from __future__ import annotations
+
+import logging
+
+from sacrebleu.metrics import BLEU
+
+SMOOTHING = ("none", "floor", "add-k", "exp")
+
+
+def bleu(hypothesis: list[int], references: list[list[int]], order: int = 4, smoothing: str = "exp") -> float:
+    """Sentence BLEU in [0, 1] of one sequence against every reference sequence at once."""
+    if smoothing not in SMOOTHING:
+        raise ValueError(f"smoothing: expected one of {', '.join(SMOOTHING)}, got {smoothing!r}")
+    if not references:
+        raise ValueError("references: expected at least one demonstration")
+    # a fixed order, stated in reports (sacrebleu's effective_order would lower it on short inputs)
+    logging.getLogger("sacrebleu").setLevel(logging.ERROR)
+    metric = BLEU(max_ngram_order=order, smooth_method=smoothing, tokenize="none", effective_order=False)
+    words = lambda seq: " ".join(str(int(s)) for s in seq)  # noqa: E731
+    return metric.sentence_score(words(hypothesis), [words(r) for r in references]).score / 100.0
+
+
+def settings(order: int = 4, smoothing: str = "exp") -> str:
+    return f"sacrebleu sentence BLEU, tokens = motion numbers, max n-gram order {order}, smoothing {smoothing!r}"
