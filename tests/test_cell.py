@@ -162,3 +162,25 @@ def test_unknown_part_field_names_the_key(config):
     with pytest.raises(ConfigError) as err:
         Cell(cfg.physics, cfg.cell).close()
     assert "cell.parts.peg" in str(err.value) and "lenght" in str(err.value)
+
+
+def test_a_mounted_camera_moves_with_its_link(config):
+    cfg = config("cell.cameras.closeup.mount=gantry/x", "cell.cameras.closeup.position=[0,-60,-40]",
+                 "cell.cameras.closeup.target=[60,20,-150]", "cell.cameras.closeup.up=[0,1,0]")
+    with Cell(cfg.physics, cfg.cell) as cell:
+        cam, m = cell.cameras["closeup"], cell.manipulators["gantry"]
+        before = np.array(cam.pose()[0])
+        hole = np.array([[*cell.parts["hole"].pose()[0][:2], cell.parts["hole"].top]])
+        uv_before, img_before = cam.project(hole)[0], cam.render(cell.lights)
+        m.move(x=40.0)
+        cell.settle(1.0)
+        after = np.array(dict((f, pos) for f, pos, _ in cell.frames())["camera/closeup"])
+        assert after - before == pytest.approx([40.0, 0.0, 0.0], abs=0.01)
+        assert cam.project(hole)[0][0] < uv_before[0] - 5  # the scene shifts left in the image
+        assert np.abs(cam.render(cell.lights).astype(int) - img_before).mean() > 1
+
+
+def test_a_camera_mount_must_be_a_link(config):
+    cfg = config("cell.cameras.closeup.mount=gantry/elbow")
+    with pytest.raises(ConfigError, match="cell.cameras.closeup.mount: got 'gantry/elbow', expected a manipulator link"):
+        Cell(cfg.physics, cfg.cell)

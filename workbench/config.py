@@ -85,6 +85,8 @@ class CameraConfig:
     jpeg_quality: int = 85
     noise_std: float = 0.0  # grey levels of Gaussian sensor noise
     renderer: str = "tiny"  # tiny | egl (where available; falls back to tiny)
+    mount: str = ""  # a manipulator link frame (e.g. gantry/z): the camera moves with it, and
+    #                  position/target/up are in that frame; "" = fixed in the world
 
 
 @dataclass

@@ -24,9 +24,11 @@ def egl_available(client: int) -> bool:
 
 
 class Camera:
-    """Intrinsics from the vertical field of view, extrinsics from position/target/up (mm)."""
+    """Intrinsics from the vertical field of view, extrinsics from position/target/up (mm), given
+    in the world or, for a camera ``mount``ed on a moving link, in that link's frame: ``mount_pose``
+    then returns the link's world pose (position, quaternion xyzw) and the camera follows it."""
 
-    def __init__(self, client: int, name: str, cfg, rng: np.random.Generator):
+    def __init__(self, client: int, name: str, cfg, rng: np.random.Generator, mount_pose=None):
         key = f"cell.cameras.{name}"
         if cfg.encoding not in ("jpeg", "png"):
             raise ConfigError(f"{key}.encoding", f"got {cfg.encoding!r}, expected jpeg or png")
@@ -38,30 +40,50 @@ class Camera:
         self.width, self.height = cfg.width, cfg.height
         fy = cfg.height / 2 / math.tan(math.radians(cfg.fov_y) / 2)
         self.K = np.array([[fy, 0, cfg.width / 2], [0, fy, cfg.height / 2], [0, 0, 1]])
-        self.view = p.computeViewMatrix(cfg.position, cfg.target, cfg.up, physicsClientId=client)
         self.proj = p.computeProjectionMatrixFOV(cfg.fov_y, cfg.width / cfg.height, cfg.near, cfg.far,
                                                  physicsClientId=client)
         self.renderer = p.ER_TINY_RENDERER
         if cfg.renderer == "egl" and egl_available(client):
             self.renderer = p.ER_BULLET_HARDWARE_OPENGL
+        self.mount_pose = mount_pose
+        self._mounted_at = None
+        self._place(np.zeros(3), np.eye(3))
+
+    def _place(self, origin: np.ndarray, rot: np.ndarray) -> None:
+        """Extrinsics from the config's position/target/up, taken in a frame at (origin, rot)."""
+        cfg = self.cfg
+        eye, target = (origin + rot @ np.asarray(v, float) for v in (cfg.position, cfg.target))
+        up = rot @ np.asarray(cfg.up, float)
+        self.view = p.computeViewMatrix(eye.tolist(), target.tolist(), up.tolist(), physicsClientId=self.client)
         # world -> camera (OpenCV: x right, y down, z forward), from the OpenGL view matrix
         gl = np.array(self.view).reshape(4, 4).T
         self.world_to_cam = np.diag([1.0, -1.0, -1.0, 1.0]) @ gl
         cam_to_world = np.linalg.inv(self.world_to_cam)
         self._pose = (cam_to_world[:3, 3].copy(), Rotation.from_matrix(cam_to_world[:3, :3]).as_quat())
 
+    def _follow(self) -> None:
+        if self.mount_pose is None:
+            return
+        pos, orn = self.mount_pose()
+        if (pos, orn) != self._mounted_at:
+            self._mounted_at = (pos, orn)
+            self._place(np.asarray(pos, float), Rotation.from_quat(orn).as_matrix())
+
     def pose(self) -> tuple[np.ndarray, np.ndarray]:
         """Camera optical frame (x right, y down, z forward) in the world: position (mm), xyzw."""
+        self._follow()
         return self._pose
 
     def project(self, points_mm: np.ndarray) -> np.ndarray:
         """Pixel coordinates (n, 2) of world points (n, 3)."""
+        self._follow()
         pts = np.c_[np.asarray(points_mm, float), np.ones(len(points_mm))] @ self.world_to_cam.T
         uv = pts[:, :3] @ self.K.T
         return uv[:, :2] / uv[:, 2:3]
 
     def render(self, lights: dict[str, "Light"]) -> np.ndarray:
         """An RGB image (H, W, 3) uint8 lit by the cell's lights."""
+        self._follow()
         shading = combine_lights(lights)
         _, _, rgba, _, _ = p.getCameraImage(self.width, self.height, self.view, self.proj,
                                             renderer=self.renderer, shadow=0, **shading,

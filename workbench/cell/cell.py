@@ -78,7 +78,7 @@ class Cell:
             if m.gripper is not None:
                 m.gripper.parts = {n: part.body for n, part in self.parts.items() if part.spec.mass > 0}
         self.lights = {name: Light(name, l) for name, l in cell.lights.items()}
-        self.cameras = {name: Camera(c, name, cam, np.random.default_rng([seed, i]))
+        self.cameras = {name: Camera(c, name, cam, np.random.default_rng([seed, i]), self._mount(name, cam.mount))
                         for i, (name, cam) in enumerate(cell.cameras.items())}
         for body in [self.table] + [part.body for part in self.parts.values()]:
             p.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_DISABLE_SLEEPING, physicsClientId=c)
@@ -90,6 +90,20 @@ class Cell:
         for _ in range(settle_steps):
             self.step()
         self.step_count = 0
+
+    def _mount(self, camera: str, frame: str):
+        """The world-pose function of the manipulator link a camera is mounted on (None: fixed)."""
+        if not frame:
+            return None
+        for m in self.manipulators.values():
+            for link in m.links:
+                if link.frame == frame:
+                    return lambda m=m, i=link.index: tuple(
+                        tuple(v) for v in p.getLinkState(m.body, i, computeForwardKinematics=1,
+                                                         physicsClientId=self.client)[4:6])
+        frames = [link.frame for m in self.manipulators.values() for link in m.links]
+        raise ConfigError(f"cell.cameras.{camera}.mount", f"got {frame!r}, expected a manipulator link: "
+                          + ", ".join(frames))
 
     @property
     def time(self) -> float:
