@@ -184,3 +184,28 @@ def test_a_camera_mount_must_be_a_link(config):
     cfg = config("cell.cameras.closeup.mount=gantry/elbow")
     with pytest.raises(ConfigError, match="cell.cameras.closeup.mount: got 'gantry/elbow', expected a manipulator link"):
         Cell(cfg.physics, cfg.cell)
+
+
+def test_an_upright_stage_carries_its_plate_on_top_and_weighs_it(config):
+    from omegaconf import OmegaConf, open_dict
+
+    from workbench.config import AxisConfig, FTSensorConfig, ManipulatorConfig
+
+    cfg = config()
+    stage = ManipulatorConfig(base=[-120.0, 100.0, 10.0], base_rpy=[180.0, 0.0, 0.0],
+                              axes={"x": AxisConfig(axis=[1, 0, 0], size=[40, 40, 10]),
+                                    "y": AxisConfig(axis=[0, 1, 0], size=[40, 40, 10])},
+                              ft_sensor=FTSensorConfig(name="plate", flange_size=[50.0, 50.0, 6.0]))
+    with open_dict(cfg):
+        cfg.cell.manipulators["stage"] = OmegaConf.structured(stage)
+    with Cell(cfg.physics, cfg.cell) as cell:
+        m = cell.manipulators["stage"]
+        m.move(x=10.0, y=5.0)
+        cell.settle(1.0)
+        plate = dict((f, pos) for f, pos, _ in cell.frames())["stage/palm"]
+        # flipped: the plate sits above the base, and axis y runs along world -y
+        assert plate[2] == pytest.approx(10.0 + (10 + 6) / 2, abs=0.01)
+        assert (plate[0], plate[1]) == pytest.approx((-110.0, 95.0), abs=0.01)
+        flange_mass = p.getDynamicsInfo(m.body, m.palm_link, physicsClientId=cell.client)[0]
+        # the sensor frame turns with the base: its z points down, so the plate weighs +m g on it
+        assert m.sensor.raw[2] == pytest.approx(flange_mass * GRAVITY, rel=1e-3)

@@ -49,6 +49,8 @@ class FilterConfig:
 class FTSensorConfig:
     name: str = "wrist"
     filter: FilterConfig = field(default_factory=FilterConfig)
+    flange_size: list[float] = field(default_factory=lambda: [20.0, 20.0, 8.0])  # mm, the tool plate
+    #                                                   when there is no gripper (e.g. a stage's top plate)
 
 
 @dataclass
@@ -65,6 +67,9 @@ class GripperConfig:
 @dataclass
 class ManipulatorConfig:
     base: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])  # mm, world position
+    # deg, roll-pitch-yaw of the base: the chain hangs down its -z ([0, 0, 0], a gantry); [180, 0, 0]
+    # makes it stand up from the table (a stage whose tool plate faces up)
+    base_rpy: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
     axes: dict[str, AxisConfig] = field(default_factory=dict)  # in chain order
     ft_sensor: Optional[FTSensorConfig] = None
     gripper: Optional[GripperConfig] = None

@@ -61,7 +61,7 @@ class Manipulator:
         self.finger_links: list[int] = []
         g = cfg.gripper
         if g is not None or cfg.ft_sensor is not None:
-            palm = g.palm_size if g is not None else [20.0, 20.0, 8.0]  # a bare sensor flange
+            palm = g.palm_size if g is not None else cfg.ft_sensor.flange_size
             palm_mass = g.mass if g is not None else 0.1
             last = cfg.axes[self.axis_names[-1]]
             shape = Shape("box", tuple(s / 2 for s in palm), color=(0.25, 0.25, 0.28, 1.0))
@@ -81,7 +81,8 @@ class Manipulator:
         n = len(self.links)
         self.body = p.createMultiBody(
             baseMass=0.0, baseCollisionShapeIndex=-1, baseVisualShapeIndex=-1,
-            basePosition=tuple(cfg.base), linkMasses=masses, linkCollisionShapeIndices=cols,
+            basePosition=tuple(cfg.base), baseOrientation=p.getQuaternionFromEuler(np.radians(cfg.base_rpy)),
+            linkMasses=masses, linkCollisionShapeIndices=cols,
             linkVisualShapeIndices=vis, linkPositions=pos, linkOrientations=[IDENTITY] * n,
             linkInertialFramePositions=[(0, 0, 0)] * n, linkInertialFrameOrientations=[IDENTITY] * n,
             linkParentIndices=parents, linkJointTypes=types, linkJointAxis=axes,

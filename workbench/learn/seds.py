@@ -1,0 +1,494 @@
+"""SEDS: Stable Estimator of Dynamical Systems (Khansari-Zadeh & Billard, IEEE T-RO 2011).
+
+A Gaussian mixture over [x; xdot] whose Gaussian mixture regression gives the autonomous system
+
+    xdot = f(x) = sum_k h_k(x) A_k (x - x*),
+    h_k(x) = pi_k N(x; mu_k^x, Sigma_k^x) / sum_i pi_i N(x; mu_i^x, Sigma_i^x),
+    A_k = Sigma_k^{xdot x} (Sigma_k^x)^{-1},
+
+with the SEDS sufficient conditions for global asymptotic stability of x* (Theorem 1 of the paper,
+Lyapunov function V = |x - x*|^2): b_k = 0 in target coordinates (mu_k^xdot = A_k (mu_k^x - x*))
+and A_k + A_k^T negative definite for every k.
+
+Design choices
+--------------
+* Constraint handling by reparametrisation (instead of the paper's nonlinear-constraint solver):
+  A_k = -(M_k M_k^T + eps I) + (S_k - S_k^T), M_k lower triangular, S_k strictly lower triangular.
+  Then A_k + A_k^T = -2 (M_k M_k^T + eps I) is negative definite by construction, and every
+  matrix whose symmetric part is negative definite with eigenvalues <= -eps is reachable, so the
+  constrained problem becomes an unconstrained one. b_k = 0 is built in by working in target
+  coordinates and defining mu_k^xdot := A_k mu_k^x.
+* Free parameters: prior logits w (priors = softmax(w)), mu_k^x, the Cholesky factor of Sigma_k^x
+  (log-diagonal, lower bounded so covariances cannot collapse), M_k, S_k; for objective
+  "likelihood" also the Cholesky factor of the conditional covariance C_k = Sigma_k^xdot -
+  A_k Sigma_k^x A_k^T (so the joint covariance is positive definite by construction).
+* Objectives: "mse" = mean over points of |f(x) - xdot|^2 (the paper's MSE criterion);
+  "likelihood" = mean negative log-likelihood of the joint GMM with mu^xdot = A mu^x,
+  Sigma^{xdot x} = A Sigma^x, which factorises as N(x; mu^x, Sigma^x) N(xdot; A x, C).
+* Optimiser: scipy L-BFGS-B with analytic gradients (derived by hand from the expressions above;
+  bounds only on the Cholesky log-diagonals).
+* Initialisation: sklearn GaussianMixture (EM) on [x; xdot]; each EM regression matrix
+  A_k = Sigma^{xdot x} (Sigma^x)^{-1} is projected onto the feasible set (symmetric part's
+  eigenvalues clipped to <= -eps relative scale, skew part kept).
+* Numerics: positions and velocities are scaled by one scalar each (their overall standard
+  deviations) before optimisation; a scalar scaling preserves the negative definiteness of
+  A_k + A_k^T. Fitted attributes are reported in the original units.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+from scipy.optimize import minimize
+from scipy.special import logsumexp
+
+_OBJECTIVES = ("mse", "likelihood")
+
+
+def _tril_idx(d: int, strict: bool = False):
+    return np.tril_indices(d, -1 if strict else 0)
+
+
+class SEDS:
+    """SEDS dynamical system learner (see module docstring).
+
+    Parameters
+    ----------
+    n_components : number of Gaussians K.
+    objective : "mse" (default) or "likelihood".
+    random_state : seed for the EM initialisation.
+    max_iter : maximum L-BFGS-B iterations (default 300).
+    tol : L-BFGS-B ``ftol`` relative tolerance on the objective (default 1e-7).
+    eps : margin of negative definiteness, A_k + A_k^T <= -2 eps I in scaled units (default 1e-3).
+    min_std : lower bound of the Cholesky diagonals of Sigma^x and C, in scaled units (default 1e-2).
+    em_max_iter : EM iterations of the initialisation (default 100).
+    reg_covar : sklearn GaussianMixture ``reg_covar`` in scaled units (default 1e-4).
+    """
+
+    def __init__(self, n_components: int, objective: str = "mse", random_state=None,
+                 max_iter: int = 300, tol: float = 1e-7, eps: float = 1e-3,
+                 min_std: float = 1e-2, em_max_iter: int = 100, reg_covar: float = 1e-4):
+        self.n_components = n_components
+        self.objective = objective
+        self.random_state = random_state
+        self.max_iter = max_iter
+        self.tol = tol
+        self.eps = eps
+        self.min_std = min_std
+        self.em_max_iter = em_max_iter
+        self.reg_covar = reg_covar
+
+    # ------------------------------------------------------------------ input checking
+    @staticmethod
+    def _as_list(name, arrays):
+        if arrays is None:
+            return None
+        if isinstance(arrays, np.ndarray) and arrays.ndim == 2:
+            arrays = [arrays]
+        try:
+            out = [np.asarray(a, float) for a in arrays]
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"{name}: expected a list of (T, d) float arrays ({exc})") from exc
+        if not out:
+            raise ValueError(f"{name}: expected a non-empty list of (T, d) arrays")
+        for i, a in enumerate(out):
+            if a.ndim != 2 or a.shape[0] < 1 or a.shape[1] < 1:
+                raise ValueError(f"{name}[{i}]: expected a (T, d) array, got shape {a.shape}")
+            if not np.all(np.isfinite(a)):
+                raise ValueError(f"{name}[{i}]: contains non-finite values")
+        return out
+
+    def _check_params(self):
+        if self.objective not in _OBJECTIVES:
+            raise ValueError(f"objective: expected one of {_OBJECTIVES}, got {self.objective!r}")
+        if int(self.n_components) != self.n_components or self.n_components < 1:
+            raise ValueError(f"n_components: expected a positive integer, got {self.n_components!r}")
+
+    # ------------------------------------------------------------------ fit
+    def fit(self, trajectories, velocities=None, dt=None, target=None) -> "SEDS":
+        self._check_params()
+        t0 = time.perf_counter()
+        trajs = self._as_list("trajectories", trajectories)
+        d = trajs[0].shape[1]
+        for i, a in enumerate(trajs):
+            if a.shape[1] != d:
+                raise ValueError(f"trajectories[{i}]: dimension {a.shape[1]} differs from "
+                                 f"trajectories[0]'s {d}")
+        if velocities is None:
+            if dt is None:
+                raise ValueError("dt: required when velocities is None (velocities are computed "
+                                 "by finite differences)")
+            dt = float(dt)
+            if not dt > 0:
+                raise ValueError(f"dt: expected a positive time step, got {dt}")
+            vels = []
+            for i, a in enumerate(trajs):
+                if a.shape[0] < 2:
+                    raise ValueError(f"trajectories[{i}]: need >= 2 points for finite differences")
+                vels.append(np.gradient(a, dt, axis=0))
+        else:
+            vels = self._as_list("velocities", velocities)
+            if len(vels) != len(trajs):
+                raise ValueError(f"velocities: {len(vels)} arrays for {len(trajs)} trajectories")
+            for i, (a, v) in enumerate(zip(trajs, vels)):
+                if v.shape != a.shape:
+                    raise ValueError(f"velocities[{i}]: shape {v.shape} differs from "
+                                     f"trajectories[{i}]'s {a.shape}")
+        if target is None:
+            target = np.mean([a[-1] for a in trajs], axis=0)
+        target = np.asarray(target, float).reshape(-1)
+        if target.shape != (d,):
+            raise ValueError(f"target: expected shape ({d},), got {target.shape}")
+
+        X = np.concatenate(trajs) - target
+        V = np.concatenate(vels)
+        K = int(self.n_components)
+        if X.shape[0] < K:
+            raise ValueError(f"trajectories: {X.shape[0]} points for n_components={K}")
+        sx = float(np.sqrt(np.mean(X ** 2))) or 1.0
+        sv = float(np.sqrt(np.mean(V ** 2))) or 1.0
+        Xs, Vs = X / sx, V / sv
+
+        self.d_, self.K_ = d, K
+        theta0 = self._init_params(Xs, Vs)
+        bounds = self._bounds()
+        fun = self._mse if self.objective == "mse" else self._nll
+        res = minimize(fun, theta0, args=(Xs, Vs), jac=True, method="L-BFGS-B", bounds=bounds,
+                       options={"maxiter": int(self.max_iter), "ftol": float(self.tol)})
+        self.n_iter_ = int(res.nit)
+        self.converged_ = bool(res.success)
+        self.objective_value_ = float(res.fun)
+        self.initial_objective_value_ = float(fun(theta0, Xs, Vs)[0])
+        self._export(res.x, sx, sv, target, Xs, Vs)
+        self.fit_time_ = time.perf_counter() - t0
+        return self
+
+    # ------------------------------------------------------------------ parameter vector
+    def _layout(self):
+        d, K = self.d_, self.K_
+        nt, ns = d * (d + 1) // 2, d * (d - 1) // 2
+        sizes = [("w", K), ("mu", K * d), ("L", K * nt), ("M", K * nt), ("S", K * ns)]
+        if self.objective == "likelihood":
+            sizes.append(("C", K * nt))
+        out, o = {}, 0
+        for name, n in sizes:
+            out[name] = slice(o, o + n)
+            o += n
+        return out, o
+
+    def _chol_from(self, vec):
+        """(K*nt,) -> (K, d, d) lower triangular with exp'ed diagonal."""
+        d, K = self.d_, self.K_
+        r, c = _tril_idx(d)
+        L = np.zeros((K, d, d))
+        L[:, r, c] = vec.reshape(K, -1)
+        di = np.arange(d)
+        L[:, di, di] = np.exp(L[:, di, di])
+        return L
+
+    def _chol_to(self, L):
+        d = self.d_
+        r, c = _tril_idx(d)
+        L = L.copy()
+        di = np.arange(d)
+        L[:, di, di] = np.log(L[:, di, di])
+        return L[:, r, c].reshape(-1)
+
+    def _chol_grad(self, L, G):
+        """Gradient wrt the packed parameters of a Cholesky factor from dF/dL (full matrix)."""
+        d = self.d_
+        r, c = _tril_idx(d)
+        G = G.copy()
+        di = np.arange(d)
+        G[:, di, di] *= L[:, di, di]
+        return G[:, r, c].reshape(-1)
+
+    def _unpack(self, theta):
+        d, K = self.d_, self.K_
+        lay, _ = self._layout()
+        w = theta[lay["w"]]
+        mu = theta[lay["mu"]].reshape(K, d)
+        L = self._chol_from(theta[lay["L"]])
+        r, c = _tril_idx(d)
+        M = np.zeros((K, d, d))
+        M[:, r, c] = theta[lay["M"]].reshape(K, -1)
+        rs, cs = _tril_idx(d, strict=True)
+        S = np.zeros((K, d, d))
+        S[:, rs, cs] = theta[lay["S"]].reshape(K, -1)
+        A = -(M @ M.transpose(0, 2, 1) + self.eps * np.eye(d)) + (S - S.transpose(0, 2, 1))
+        C = self._chol_from(theta[lay["C"]]) if "C" in lay else None
+        return w, mu, L, M, A, C
+
+    def _bounds(self):
+        d, K = self.d_, self.K_
+        lay, n = self._layout()
+        lo = np.full(n, -np.inf)
+        r, c = _tril_idx(d)
+        diag = np.tile(r == c, K)
+        for name in ("L", "C"):
+            if name in lay:
+                seg = lo[lay[name]]
+                seg[diag] = np.log(self.min_std)
+                lo[lay[name]] = seg
+        return [(None if np.isinf(a) else a, None) for a in lo]
+
+    def _project_A(self, A):
+        """Feasible (M, S) closest in spirit to an unconstrained A (symmetric part clipped)."""
+        d = self.d_
+        sym = 0.5 * (A + A.T)
+        skew = 0.5 * (A - A.T)
+        lam, U = np.linalg.eigh(-sym - self.eps * np.eye(d))
+        lam = np.maximum(lam, 0.05)  # keep the initial system clearly contracting
+        M = np.linalg.cholesky(U @ np.diag(lam) @ U.T)
+        S = np.tril(skew, -1)
+        return M, S
+
+    def _init_params(self, Xs, Vs):
+        from sklearn.mixture import GaussianMixture
+
+        d, K = self.d_, self.K_
+        Z = np.hstack([Xs, Vs])
+        gm = GaussianMixture(K, covariance_type="full", reg_covar=self.reg_covar,
+                             max_iter=self.em_max_iter, random_state=self.random_state).fit(Z)
+        lay, n = self._layout()
+        theta = np.zeros(n)
+        theta[lay["w"]] = np.log(np.maximum(gm.weights_, 1e-12))
+        theta[lay["mu"]] = gm.means_[:, :d].reshape(-1)
+        Sx = gm.covariances_[:, :d, :d]
+        Lx = np.linalg.cholesky(Sx)
+        Lx[:, np.arange(d), np.arange(d)] = np.maximum(Lx[:, np.arange(d), np.arange(d)],
+                                                       self.min_std * 1.01)
+        theta[lay["L"]] = self._chol_to(Lx)
+        r, c = _tril_idx(d)
+        rs, cs = _tril_idx(d, strict=True)
+        Ms, Ss, As = [], [], []
+        for k in range(K):
+            Ak = gm.covariances_[k, d:, :d] @ np.linalg.inv(Sx[k])
+            M, S = self._project_A(Ak)
+            Ms.append(M[r, c])
+            Ss.append(S[rs, cs])
+            As.append(-(M @ M.T + self.eps * np.eye(d)) + (S - S.T))
+        theta[lay["M"]] = np.concatenate(Ms)
+        theta[lay["S"]] = np.concatenate(Ss) if Ss and Ss[0].size else theta[lay["S"]]
+        resp = gm.predict_proba(Z)
+        Cs = []
+        for k in range(K):
+            R = Vs - Xs @ As[k].T
+            wk = resp[:, k] / max(resp[:, k].sum(), 1e-12)
+            Ck = (wk[:, None] * R).T @ R + 1e-3 * np.eye(d)
+            Cs.append(np.linalg.cholesky(Ck))
+        Cs = np.array(Cs)
+        Cs[:, np.arange(d), np.arange(d)] = np.maximum(Cs[:, np.arange(d), np.arange(d)],
+                                                       self.min_std * 1.01)
+        self._C_init = Cs
+        if "C" in lay:
+            theta[lay["C"]] = self._chol_to(Cs)
+        return theta
+
+    # ------------------------------------------------------------------ objectives
+    @staticmethod
+    def _log_gauss(X, mu, L):
+        """log N(x_n; mu_k, L_k L_k^T) -> (N, K) and the whitened residuals z (K, N, d)."""
+        d = X.shape[1]
+        U = X[None, :, :] - mu[:, None, :]                      # (K, N, d)
+        Linv = np.linalg.inv(L)                                  # (K, d, d), lower
+        Z = np.einsum("kij,knj->kni", Linv, U)
+        logdet = np.sum(np.log(np.diagonal(L, axis1=1, axis2=2)), axis=1)
+        ll = -0.5 * np.sum(Z ** 2, axis=2) - logdet[:, None] - 0.5 * d * np.log(2 * np.pi)
+        return ll.T, Z, Linv
+
+    @staticmethod
+    def _grad_gauss(E, Z, Linv):
+        """Given E (N, K) = dF/dlogN_nk, return dF/dmu (K, d) and dF/dL (K, d, d, lower)."""
+        Ek = E.T                                                 # (K, N)
+        wz = np.einsum("kn,kni->ki", Ek, Z)                      # sum_n e z
+        gmu = np.einsum("kji,kj->ki", Linv, wz)                  # L^-T sum e z
+        ZZ = np.einsum("kn,kni,knj->kij", Ek, Z, Z)
+        d = Z.shape[2]
+        gL = np.einsum("kji,kjl->kil", Linv, ZZ - Ek.sum(1)[:, None, None] * np.eye(d))
+        return gmu, np.tril(gL)
+
+    def _grad_A(self, GA, M):
+        """dF/dA (K, d, d) -> packed gradients wrt M and S."""
+        d = self.d_
+        r, c = _tril_idx(d)
+        rs, cs = _tril_idx(d, strict=True)
+        gM = -(GA + GA.transpose(0, 2, 1)) @ M
+        gS = GA - GA.transpose(0, 2, 1)
+        return gM[:, r, c].reshape(-1), gS[:, rs, cs].reshape(-1)
+
+    def _mse(self, theta, X, V):
+        w, mu, L, M, A, _ = self._unpack(theta)
+        N = X.shape[0]
+        lg, Z, Linv = self._log_gauss(X, mu, L)
+        lw = w - logsumexp(w)
+        l = lg + lw
+        H = np.exp(l - logsumexp(l, axis=1, keepdims=True))     # (N, K)
+        Y = np.einsum("kij,nj->nki", A, X)                       # (N, K, d)
+        P = np.einsum("nk,nki->ni", H, Y)
+        R = P - V
+        f = np.sum(R ** 2) / N
+        G = 2.0 * R / N                                          # dF/dP
+        GA = np.einsum("nk,ni,nj->kij", H, G, X)
+        Cnk = np.einsum("ni,nki->nk", G, Y)
+        E = H * (Cnk - np.sum(H * Cnk, axis=1, keepdims=True))   # dF/dl_nk
+        gw = E.sum(0)
+        gmu, gL = self._grad_gauss(E, Z, Linv)
+        gM, gS = self._grad_A(GA, M)
+        lay, n = self._layout()
+        g = np.zeros(n)
+        g[lay["w"]] = gw
+        g[lay["mu"]] = gmu.reshape(-1)
+        g[lay["L"]] = self._chol_grad(L, gL)
+        g[lay["M"]] = gM
+        g[lay["S"]] = gS
+        return f, g
+
+    def _nll(self, theta, X, V):
+        w, mu, L, M, A, C = self._unpack(theta)
+        N = X.shape[0]
+        lgx, Zx, Lxinv = self._log_gauss(X, mu, L)
+        AX = np.einsum("kij,nj->kni", A, X)                      # predicted means of xdot
+        Cinv = np.linalg.inv(C)
+        Zv = np.einsum("kij,knj->kni", Cinv, V[None] - AX)
+        d = X.shape[1]
+        logdetC = np.sum(np.log(np.diagonal(C, axis1=1, axis2=2)), axis=1)
+        lgv = (-0.5 * np.sum(Zv ** 2, axis=2) - logdetC[:, None] - 0.5 * d * np.log(2 * np.pi)).T
+        lw = w - logsumexp(w)
+        l = lgx + lgv + lw
+        lse = logsumexp(l, axis=1, keepdims=True)
+        f = -float(np.mean(lse))
+        Gam = np.exp(l - lse)
+        E = -Gam / N
+        gw = E.sum(0) - np.exp(lw) * E.sum()
+        gmu, gL = self._grad_gauss(E, Zx, Lxinv)
+        # log N(v; A x, C): d/dA = C^-1 (v - A x) x^T, residual u = v - A x (so d/du sign flips)
+        _, gC = self._grad_gauss(E, Zv, Cinv)
+        Wz = np.einsum("kji,knj->kni", Cinv, Zv)                 # C^-1 u
+        GA = np.einsum("nk,kni,nj->kij", E, Wz, X)
+        gM, gS = self._grad_A(GA, M)
+        lay, n = self._layout()
+        g = np.zeros(n)
+        g[lay["w"]] = gw
+        g[lay["mu"]] = gmu.reshape(-1)
+        g[lay["L"]] = self._chol_grad(L, gL)
+        g[lay["M"]] = gM
+        g[lay["S"]] = gS
+        g[lay["C"]] = self._chol_grad(C, gC)
+        return f, g
+
+    # ------------------------------------------------------------------ export / predict
+    def _export(self, theta, sx, sv, target, Xs, Vs):
+        w, mu, L, M, A, C = self._unpack(theta)
+        d, K = self.d_, self.K_
+        if C is None:  # mse: conditional covariances are not optimised; use weighted residuals
+            lg, _, _ = self._log_gauss(Xs, mu, L)
+            l = lg + w
+            H = np.exp(l - logsumexp(l, axis=1, keepdims=True))
+            Cc = []
+            for k in range(K):
+                R = Vs - Xs @ A[k].T
+                wk = H[:, k] / max(H[:, k].sum(), 1e-12)
+                Cc.append((wk[:, None] * R).T @ R + self.min_std ** 2 * np.eye(d))
+            Cc = np.array(Cc)
+        else:
+            Cc = C @ C.transpose(0, 2, 1)
+        self.priors_ = np.exp(w - logsumexp(w))
+        A_o = A * (sv / sx)
+        Sx = (L @ L.transpose(0, 2, 1)) * sx ** 2
+        mux = mu * sx + target
+        muv = np.einsum("kij,kj->ki", A_o, mu * sx)
+        Sv = A_o @ Sx @ A_o.transpose(0, 2, 1) + Cc * sv ** 2
+        cov = np.zeros((K, 2 * d, 2 * d))
+        cov[:, :d, :d] = Sx
+        cov[:, d:, :d] = A_o @ Sx
+        cov[:, :d, d:] = cov[:, d:, :d].transpose(0, 2, 1)
+        cov[:, d:, d:] = Sv
+        self.means_ = np.hstack([mux, muv])
+        self.covariances_ = cov
+        self.A_ = A_o
+        self.target_ = np.asarray(target, float)
+        self.n_features_in_ = d
+
+    def _check_fitted(self):
+        if not hasattr(self, "A_"):
+            raise RuntimeError("SEDS: call fit() or load() first")
+
+    def responsibilities(self, X) -> np.ndarray:
+        """h_k(x) for X (n, d) -> (n, K)."""
+        self._check_fitted()
+        X = np.atleast_2d(np.asarray(X, float))
+        d = self.target_.shape[0]
+        if X.shape[1] != d:
+            raise ValueError(f"X: expected {d} columns, got {X.shape[1]}")
+        L = np.linalg.cholesky(self.covariances_[:, :d, :d])
+        lg, _, _ = self._log_gauss(X, self.means_[:, :d], L)
+        l = lg + np.log(self.priors_)
+        return np.exp(l - logsumexp(l, axis=1, keepdims=True))
+
+    def predict(self, X) -> np.ndarray:
+        """Velocities xdot = sum_k h_k(x) A_k (x - x*) for X (n, d)."""
+        X = np.atleast_2d(np.asarray(X, float))
+        H = self.responsibilities(X)
+        Y = np.einsum("kij,nj->nki", self.A_, X - self.target_)
+        return np.einsum("nk,nki->ni", H, Y)
+
+    def rollout(self, x0, dt: float, n_steps: int) -> np.ndarray:
+        """Explicit Euler from x0 (d,) -> (n_steps + 1, d); x0 (m, d) -> (n_steps + 1, m, d)."""
+        self._check_fitted()
+        x0 = np.asarray(x0, float)
+        single = x0.ndim == 1
+        x = np.atleast_2d(x0).copy()
+        out = np.empty((int(n_steps) + 1,) + x.shape)
+        out[0] = x
+        for i in range(int(n_steps)):
+            x = x + dt * self.predict(x)
+            out[i + 1] = x
+        return out[:, 0] if single else out
+
+    def is_stable(self, atol: float = 1e-9) -> bool:
+        """Every A_k + A_k^T negative definite and b_k = mu_k^xdot - A_k mu_k^x = -A_k x*."""
+        self._check_fitted()
+        d = self.target_.shape[0]
+        for k in range(self.A_.shape[0]):
+            A = self.A_[k]
+            if not np.all(np.linalg.eigvalsh(A + A.T) < 0):
+                return False
+            b = self.means_[k, d:] - A @ self.means_[k, :d]
+            scale = max(1.0, float(np.abs(A @ self.target_).max()), float(np.abs(b).max()))
+            if not np.allclose(b, -A @ self.target_, atol=atol * scale, rtol=0):
+                return False
+        return True
+
+    # ------------------------------------------------------------------ persistence (JSON)
+    _PARAMS = ("n_components", "objective", "random_state", "max_iter", "tol", "eps", "min_std",
+               "em_max_iter", "reg_covar")
+    _FITTED = ("priors_", "means_", "covariances_", "A_", "target_")
+
+    def save(self, path) -> None:
+        self._check_fitted()
+        rs = self.random_state
+        if rs is not None and not isinstance(rs, (int, np.integer)):
+            rs = None  # a RandomState object cannot be serialised; keep the fitted model only
+        doc = {"format": "workbench.seds/1",
+               "params": {p: getattr(self, p) for p in self._PARAMS if p != "random_state"},
+               "random_state": None if rs is None else int(rs),
+               "fitted": {a: np.asarray(getattr(self, a)).tolist() for a in self._FITTED},
+               "n_iter_": self.n_iter_}
+        Path(path).write_text(json.dumps(doc))
+
+    @classmethod
+    def load(cls, path) -> "SEDS":
+        doc = json.loads(Path(path).read_text())
+        if doc.get("format") != "workbench.seds/1":
+            raise ValueError(f"path: {path} is not a saved SEDS model")
+        m = cls(random_state=doc["random_state"], **doc["params"])
+        for a in cls._FITTED:
+            setattr(m, a, np.asarray(doc["fitted"][a], float))
+        m.n_iter_ = doc["n_iter_"]
+        m.d_, m.K_ = m.target_.shape[0], m.A_.shape[0]
+        m.n_features_in_ = m.d_
+        return m
