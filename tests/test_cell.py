@@ -186,18 +186,26 @@ def test_a_camera_mount_must_be_a_link(config):
         Cell(cfg.physics, cfg.cell)
 
 
-def test_an_upright_stage_carries_its_plate_on_top_and_weighs_it(config):
+def _with_stage(config, *overrides, fixture=None):
+    """The default cell plus an upright x-y stage whose sensor plate faces up (and a fixture)."""
     from omegaconf import OmegaConf, open_dict
 
-    from workbench.config import AxisConfig, FTSensorConfig, ManipulatorConfig
+    from workbench.config import AxisConfig, FixtureConfig, FTSensorConfig, ManipulatorConfig
 
-    cfg = config()
+    cfg = config(*overrides)
     stage = ManipulatorConfig(base=[-120.0, 100.0, 10.0], base_rpy=[180.0, 0.0, 0.0],
                               axes={"x": AxisConfig(axis=[1, 0, 0], size=[40, 40, 10]),
                                     "y": AxisConfig(axis=[0, 1, 0], size=[40, 40, 10])},
                               ft_sensor=FTSensorConfig(name="plate", flange_size=[50.0, 50.0, 6.0]))
     with open_dict(cfg):
         cfg.cell.manipulators["stage"] = OmegaConf.structured(stage)
+        if fixture is not None:
+            cfg.cell.fixtures["clamp"] = OmegaConf.structured(FixtureConfig(**fixture))
+    return cfg
+
+
+def test_an_upright_stage_carries_its_plate_on_top_and_weighs_it(config):
+    cfg = _with_stage(config)
     with Cell(cfg.physics, cfg.cell) as cell:
         m = cell.manipulators["stage"]
         m.move(x=10.0, y=5.0)
@@ -209,3 +217,31 @@ def test_an_upright_stage_carries_its_plate_on_top_and_weighs_it(config):
         flange_mass = p.getDynamicsInfo(m.body, m.palm_link, physicsClientId=cell.client)[0]
         # the sensor frame turns with the base: its z points down, so the plate weighs +m g on it
         assert m.sensor.raw[2] == pytest.approx(flange_mass * GRAVITY, rel=1e-3)
+
+
+def test_a_fixture_on_a_stage_clamps_a_part_and_moves_it(config):
+    cfg = _with_stage(config, fixture={"link": "stage/palm", "parts": ["peg"]})
+    with Cell(cfg.physics, cfg.cell) as cell:
+        peg, clamp, stage = cell.parts["peg"], cell.fixtures["clamp"], cell.manipulators["stage"]
+        plate_top = 10.0 + 10 / 2 + 6.0
+        p.resetBasePositionAndOrientation(peg.body, (-120.0, 100.0, plate_top + 20.0), (0, 0, 0, 1),
+                                          physicsClientId=cell.client)
+        cell.settle(0.3)
+        assert clamp.clamp() == ["peg"] and cell.io()["clamp"] == {"closed": True, "holding": "peg"}
+        start = np.array(peg.pose()[0])
+        stage.move(x=30.0)
+        cell.settle(1.5)
+        assert np.array(peg.pose()[0]) - start == pytest.approx([30.0, 0.0, 0.0], abs=0.02)
+        clamp.release()
+        assert cell.io()["clamp"]["closed"] is False
+
+
+def test_a_fixture_must_sit_on_a_link_and_name_known_parts(config):
+    with pytest.raises(ConfigError, match="cell.fixtures.clamp.link: got 'stage/elbow', expected table or"):
+        Cell(**_cell_args(_with_stage(config, fixture={"link": "stage/elbow", "parts": ["peg"]})))
+    with pytest.raises(ConfigError, match=r"cell.fixtures.clamp.parts: got \['gear'\]"):
+        Cell(**_cell_args(_with_stage(config, fixture={"link": "table", "parts": ["gear"]})))
+
+
+def _cell_args(cfg):
+    return {"physics": cfg.physics, "cell": cfg.cell}

@@ -101,11 +101,18 @@ class LightConfig:
 
 
 @dataclass
+class FixtureConfig:
+    link: str = MISSING  # the manipulator link it sits on (e.g. mam/palm), or "table"
+    parts: list[str] = field(default_factory=list)  # parts it may clamp
+
+
+@dataclass
 class CellConfig:
     name: str = MISSING
     manipulators: dict[str, ManipulatorConfig] = field(default_factory=dict)
     cameras: dict[str, CameraConfig] = field(default_factory=dict)
     lights: dict[str, LightConfig] = field(default_factory=dict)
+    fixtures: dict[str, FixtureConfig] = field(default_factory=dict)  # clamping fixtures (IO)
     # name -> {kind: peg|hole, ...}: checked against the parts catalog when the cell is built
     parts: dict[str, Any] = field(default_factory=dict)
     table_size: list[float] = field(default_factory=lambda: [400.0, 400.0, 10.0])  # mm

@@ -10,6 +10,7 @@ from omegaconf import OmegaConf
 
 from ..errors import ConfigError
 from .camera import Camera, Light, egl_available
+from .fixture import Fixture
 from .geometry import BodySpec, Shape, create_body
 from .manipulator import Manipulator
 from .parts import build_part
@@ -52,6 +53,14 @@ class Cell:
             raise ConfigError("physics.dt", f"got {physics.dt}, expected 0 < dt <= 0.01 s")
         self.rng = np.random.default_rng(seed)
         self.client = p.connect(p.DIRECT)
+        try:
+            self._build(physics, cell, seed)
+        except BaseException:  # a bad module config must not leak a PyBullet client
+            self.close()
+            raise
+        self.reset_clock()
+
+    def _build(self, physics, cell, seed: int) -> None:
         c = self.client
         p.setPhysicsEngineParameter(fixedTimeStep=physics.dt, numSolverIterations=physics.solver_iterations,
                                     erp=physics.erp, contactERP=physics.erp, frictionERP=physics.erp,
@@ -77,12 +86,12 @@ class Cell:
         for m in self.manipulators.values():
             if m.gripper is not None:
                 m.gripper.parts = {n: part.body for n, part in self.parts.items() if part.spec.mass > 0}
+        self.fixtures = {name: self._fixture(name, f) for name, f in cell.fixtures.items()}
         self.lights = {name: Light(name, l) for name, l in cell.lights.items()}
         self.cameras = {name: Camera(c, name, cam, np.random.default_rng([seed, i]), self._mount(name, cam.mount))
                         for i, (name, cam) in enumerate(cell.cameras.items())}
         for body in [self.table] + [part.body for part in self.parts.values()]:
             p.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_DISABLE_SLEEPING, physicsClientId=c)
-        self.reset_clock()
 
     def reset_clock(self, settle_steps: int = 10) -> None:
         """Run a few steps so contacts and sensors hold real values, then start the clock at 0.
@@ -91,19 +100,37 @@ class Cell:
             self.step()
         self.step_count = 0
 
+    def _link(self, frame: str) -> tuple[int, int] | None:
+        """(body, link index) of a manipulator link frame such as ``gantry/palm``; None if none."""
+        for m in self.manipulators.values():
+            for link in m.links:
+                if link.frame == frame:
+                    return m.body, link.index
+        return None
+
+    def _links_expected(self) -> str:
+        return "a manipulator link: " + ", ".join(link.frame for m in self.manipulators.values() for link in m.links)
+
+    def _fixture(self, name: str, cfg) -> Fixture:
+        key = f"cell.fixtures.{name}"
+        where = (self.table, -1) if cfg.link == "table" else self._link(cfg.link)
+        if where is None:
+            raise ConfigError(f"{key}.link", f"got {cfg.link!r}, expected table or {self._links_expected()}")
+        unknown = [n for n in cfg.parts if n not in self.parts]
+        if unknown:
+            raise ConfigError(f"{key}.parts", f"got {unknown}, expected parts of cell.parts: {', '.join(self.parts)}")
+        return Fixture(name, *where, {n: self.parts[n].body for n in cfg.parts}, self.client)
+
     def _mount(self, camera: str, frame: str):
         """The world-pose function of the manipulator link a camera is mounted on (None: fixed)."""
         if not frame:
             return None
-        for m in self.manipulators.values():
-            for link in m.links:
-                if link.frame == frame:
-                    return lambda m=m, i=link.index: tuple(
-                        tuple(v) for v in p.getLinkState(m.body, i, computeForwardKinematics=1,
-                                                         physicsClientId=self.client)[4:6])
-        frames = [link.frame for m in self.manipulators.values() for link in m.links]
-        raise ConfigError(f"cell.cameras.{camera}.mount", f"got {frame!r}, expected a manipulator link: "
-                          + ", ".join(frames))
+        where = self._link(frame)
+        if where is None:
+            raise ConfigError(f"cell.cameras.{camera}.mount", f"got {frame!r}, expected {self._links_expected()}")
+        body, index = where
+        return lambda: tuple(tuple(v) for v in p.getLinkState(body, index, computeForwardKinematics=1,
+                                                              physicsClientId=self.client)[4:6])
 
     @property
     def time(self) -> float:
@@ -141,6 +168,8 @@ class Cell:
             if m.gripper is not None:
                 state[m.gripper.cfg.name] = {"closed": m.gripper.closed, "width": m.gripper.width() * 1e-3,
                                              "holding": m.gripper.grasped or ""}
+        for name, f in self.fixtures.items():
+            state[name] = {"closed": f.closed, "holding": ",".join(sorted(f.clamped))}
         state["lights"] = {name: light.intensity for name, light in self.lights.items()}
         return state
 

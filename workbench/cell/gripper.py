@@ -12,6 +12,8 @@ import math
 
 import pybullet as p
 
+from .weld import weld
+
 
 class Gripper:
     def __init__(self, manipulator, cfg, effective_masses: list[float]):
@@ -76,16 +78,7 @@ class Gripper:
                 return
 
     def _attach(self, name: str, body: int) -> None:
-        c = self.m.client
-        palm = p.getLinkState(self.m.body, self.m.palm_link, computeForwardKinematics=1, physicsClientId=c)
-        part_pos, part_orn = p.getBasePositionAndOrientation(body, physicsClientId=c)
-        inv_pos, inv_orn = p.invertTransform(palm[4], palm[5])
-        rel_pos, rel_orn = p.multiplyTransforms(inv_pos, inv_orn, part_pos, part_orn)
-        self._constraint = p.createConstraint(
-            self.m.body, self.m.palm_link, body, -1, p.JOINT_FIXED, (0, 0, 0),
-            parentFramePosition=rel_pos, childFramePosition=(0, 0, 0),
-            parentFrameOrientation=rel_orn, childFrameOrientation=(0, 0, 0, 1), physicsClientId=c)
-        p.changeConstraint(self._constraint, maxForce=1e7, physicsClientId=c)
+        self._constraint = weld(self.m.client, self.m.body, self.m.palm_link, body)
         self.grasped = name
         self._collide(body, False)
         q, _ = self.m.joint_positions()

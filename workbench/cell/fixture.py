@@ -1,0 +1,31 @@
+"""A clamping fixture (IO): on `clamp`, every listed part that touches the fixture's link is held
+to it where it lies; `release` lets them go. A fixture on a stage's plate moves its parts with it."""
+
+from __future__ import annotations
+
+import pybullet as p
+
+from .weld import weld
+
+
+class Fixture:
+    def __init__(self, name: str, body: int, link: int, parts: dict[str, int], client: int):
+        self.name, self.body, self.link, self.parts, self.client = name, body, link, parts, client
+        self.clamped: dict[str, int] = {}  # part -> constraint
+
+    @property
+    def closed(self) -> bool:
+        return bool(self.clamped)
+
+    def clamp(self) -> list[str]:
+        """Clamp the touching parts; returns their names."""
+        for name, part in self.parts.items():
+            if name not in self.clamped and p.getContactPoints(self.body, part, linkIndexA=self.link,
+                                                               physicsClientId=self.client):
+                self.clamped[name] = weld(self.client, self.body, self.link, part)
+        return sorted(self.clamped)
+
+    def release(self) -> None:
+        for constraint in self.clamped.values():
+            p.removeConstraint(constraint, physicsClientId=self.client)
+        self.clamped = {}
