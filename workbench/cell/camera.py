@@ -11,16 +11,12 @@ from scipy.spatial.transform import Rotation
 
 from ..errors import ConfigError
 
-_EGL: dict[int, bool] = {}
-
-
-def egl_available(client: int) -> bool:
-    """Load PyBullet's EGL renderer plugin once per client; False where it cannot run."""
-    if client not in _EGL:
-        loader = pkgutil.get_loader("eglRenderer")
-        plugin = p.loadPlugin(loader.get_filename(), "_eglRendererPlugin", physicsClientId=client) if loader else -1
-        _EGL[client] = plugin >= 0
-    return _EGL[client]
+def load_egl(client: int) -> bool:
+    """Load PyBullet's EGL renderer plugin into a client (before any body exists, or it draws
+    none); False where it cannot run."""
+    loader = pkgutil.get_loader("eglRenderer")
+    return loader is not None and p.loadPlugin(loader.get_filename(), "_eglRendererPlugin",
+                                               physicsClientId=client) >= 0
 
 
 class Camera:
@@ -28,7 +24,8 @@ class Camera:
     in the world or, for a camera ``mount``ed on a moving link, in that link's frame: ``mount_pose``
     then returns the link's world pose (position, quaternion xyzw) and the camera follows it."""
 
-    def __init__(self, client: int, name: str, cfg, rng: np.random.Generator, mount_pose=None):
+    def __init__(self, client: int, name: str, cfg, rng: np.random.Generator, mount_pose=None,
+                 egl: bool = False):
         key = f"cell.cameras.{name}"
         if cfg.encoding not in ("jpeg", "png"):
             raise ConfigError(f"{key}.encoding", f"got {cfg.encoding!r}, expected jpeg or png")
@@ -43,7 +40,7 @@ class Camera:
         self.proj = p.computeProjectionMatrixFOV(cfg.fov_y, cfg.width / cfg.height, cfg.near, cfg.far,
                                                  physicsClientId=client)
         self.renderer = p.ER_TINY_RENDERER
-        if cfg.renderer == "egl" and egl_available(client):
+        if cfg.renderer == "egl" and egl:
             self.renderer = p.ER_BULLET_HARDWARE_OPENGL
         self.mount_pose = mount_pose
         self._mounted_at = None

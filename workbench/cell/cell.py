@@ -9,7 +9,7 @@ import pybullet as p
 from omegaconf import OmegaConf
 
 from ..errors import ConfigError
-from .camera import Camera, Light, egl_available
+from .camera import Camera, Light, load_egl
 from .fixture import Fixture
 from .geometry import BodySpec, Shape, create_body
 from .manipulator import Manipulator
@@ -67,8 +67,7 @@ class Cell:
                                     enableConeFriction=1, deterministicOverlappingPairs=1,
                                     physicsClientId=c)
         p.setGravity(0, 0, -physics.gravity, physicsClientId=c)
-        if any(cam.renderer == "egl" for cam in cell.cameras.values()):
-            egl_available(c)  # the plugin must be loaded before bodies exist, or it renders none
+        egl = any(cam.renderer == "egl" for cam in cell.cameras.values()) and load_egl(c)
         self.dt = physics.dt
         self.step_count = 0
         tx, ty, tz = cell.table_size
@@ -88,8 +87,8 @@ class Cell:
                 m.gripper.parts = {n: part.body for n, part in self.parts.items() if part.spec.mass > 0}
         self.fixtures = {name: self._fixture(name, f) for name, f in cell.fixtures.items()}
         self.lights = {name: Light(name, l) for name, l in cell.lights.items()}
-        self.cameras = {name: Camera(c, name, cam, np.random.default_rng([seed, i]), self._mount(name, cam.mount))
-                        for i, (name, cam) in enumerate(cell.cameras.items())}
+        self.cameras = {name: Camera(c, name, cam, np.random.default_rng([seed, i]), self._mount(name, cam.mount),
+                                     egl) for i, (name, cam) in enumerate(cell.cameras.items())}
         for body in [self.table] + [part.body for part in self.parts.values()]:
             p.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_DISABLE_SLEEPING, physicsClientId=c)
 
