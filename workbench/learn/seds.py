@@ -15,9 +15,9 @@ Design choices
 * Constraint handling by reparametrisation (instead of the paper's nonlinear-constraint solver):
   A_k = -(M_k M_k^T + eps I) + (S_k - S_k^T), M_k lower triangular, S_k strictly lower triangular.
   Then A_k + A_k^T = -2 (M_k M_k^T + eps I) is negative definite by construction, and every
-  matrix whose symmetric part is negative definite with eigenvalues <= -eps is reachable, so the
-  constrained problem becomes an unconstrained one. b_k = 0 is built in by working in target
-  coordinates and defining mu_k^xdot := A_k mu_k^x.
+  matrix whose symmetric part has eigenvalues <= -eps is reachable, so the constrained problem
+  becomes an unconstrained one (eps > 0 is a margin, see ``eps`` below). b_k = 0 is built in by
+  working in target coordinates and defining mu_k^xdot := A_k mu_k^x.
 * Free parameters: prior logits w (priors = softmax(w)), mu_k^x, the Cholesky factor of Sigma_k^x
   (log-diagonal, lower bounded so covariances cannot collapse), M_k, S_k; for objective
   "likelihood" also the Cholesky factor of the conditional covariance C_k = Sigma_k^xdot -
@@ -25,14 +25,21 @@ Design choices
 * Objectives: "mse" = mean over points of |f(x) - xdot|^2 (the paper's MSE criterion);
   "likelihood" = mean negative log-likelihood of the joint GMM with mu^xdot = A mu^x,
   Sigma^{xdot x} = A Sigma^x, which factorises as N(x; mu^x, Sigma^x) N(xdot; A x, C).
+* Regularisation: a small ridge penalty on the A_k (``reg_A``), added to either objective.
 * Optimiser: scipy L-BFGS-B with analytic gradients (derived by hand from the expressions above;
   bounds only on the Cholesky log-diagonals).
 * Initialisation: sklearn GaussianMixture (EM) on [x; xdot]; each EM regression matrix
   A_k = Sigma^{xdot x} (Sigma^x)^{-1} is projected onto the feasible set (symmetric part's
-  eigenvalues clipped to <= -eps relative scale, skew part kept).
-* Numerics: positions and velocities are scaled by one scalar each (their overall standard
-  deviations) before optimisation; a scalar scaling preserves the negative definiteness of
+  eigenvalues clipped to <= -(eps + 0.05), skew part kept).
+* Numerics: positions (relative to x*) and velocities are divided by one scalar each (their
+  overall RMS) before optimisation; a scalar scaling preserves the negative definiteness of
   A_k + A_k^T. Fitted attributes are reported in the original units.
+* Known limitation (of SEDS itself, not of this implementation): the constraints make
+  V(x) = |x - x*|^2 a Lyapunov function, so the learnt velocity always points towards decreasing
+  distance to x*; demonstrations that move away from the target for a while (LASA Angle, Sshape,
+  ...) can only be approximated.
+* For objective "mse" the conditional covariances Sigma^xdot - A Sigma^x A^T (not used by the
+  regression) are set after the fit to the responsibility-weighted residual covariances.
 """
 
 from __future__ import annotations
@@ -62,15 +69,22 @@ class SEDS:
     random_state : seed for the EM initialisation.
     max_iter : maximum L-BFGS-B iterations (default 300).
     tol : L-BFGS-B ``ftol`` relative tolerance on the objective (default 1e-7).
-    eps : margin of negative definiteness, A_k + A_k^T <= -2 eps I in scaled units (default 1e-3).
+    eps : margin of negative definiteness, A_k + A_k^T <= -2 eps I in scaled units (positions and
+        velocities divided by their RMS; default 0.1). It is a guaranteed minimum contraction rate
+        of |x - x*| (eps * v_rms / x_rms per second): with a tiny margin, mostly rotational
+        components far from the data make the (still stable) system converge very slowly.
     min_std : lower bound of the Cholesky diagonals of Sigma^x and C, in scaled units (default 1e-2).
     em_max_iter : EM iterations of the initialisation (default 100).
     reg_covar : sklearn GaussianMixture ``reg_covar`` in scaled units (default 1e-4).
+    reg_A : weight of the ridge penalty reg_A * sum_k |A_k|_F^2 / K (scaled units) added to either
+        objective (default 1e-3); it keeps narrow components from taking extreme gains that do not
+        generalise to held-out demonstrations.
     """
 
     def __init__(self, n_components: int, objective: str = "mse", random_state=None,
-                 max_iter: int = 300, tol: float = 1e-7, eps: float = 1e-3,
-                 min_std: float = 1e-2, em_max_iter: int = 100, reg_covar: float = 1e-4):
+                 max_iter: int = 300, tol: float = 1e-7, eps: float = 0.1,
+                 min_std: float = 1e-2, em_max_iter: int = 100, reg_covar: float = 1e-4,
+                 reg_A: float = 1e-3):
         self.n_components = n_components
         self.objective = objective
         self.random_state = random_state
@@ -80,6 +94,7 @@ class SEDS:
         self.min_std = min_std
         self.em_max_iter = em_max_iter
         self.reg_covar = reg_covar
+        self.reg_A = reg_A
 
     # ------------------------------------------------------------------ input checking
     @staticmethod
@@ -283,7 +298,6 @@ class SEDS:
         Cs = np.array(Cs)
         Cs[:, np.arange(d), np.arange(d)] = np.maximum(Cs[:, np.arange(d), np.arange(d)],
                                                        self.min_std * 1.01)
-        self._C_init = Cs
         if "C" in lay:
             theta[lay["C"]] = self._chol_to(Cs)
         return theta
@@ -333,6 +347,9 @@ class SEDS:
         f = np.sum(R ** 2) / N
         G = 2.0 * R / N                                          # dF/dP
         GA = np.einsum("nk,ni,nj->kij", H, G, X)
+        if self.reg_A:
+            f += self.reg_A * np.sum(A ** 2) / self.K_
+            GA = GA + 2.0 * self.reg_A * A / self.K_
         Cnk = np.einsum("ni,nki->nk", G, Y)
         E = H * (Cnk - np.sum(H * Cnk, axis=1, keepdims=True))   # dF/dl_nk
         gw = E.sum(0)
@@ -369,6 +386,9 @@ class SEDS:
         _, gC = self._grad_gauss(E, Zv, Cinv)
         Wz = np.einsum("kji,knj->kni", Cinv, Zv)                 # C^-1 u
         GA = np.einsum("nk,kni,nj->kij", E, Wz, X)
+        if self.reg_A:
+            f += self.reg_A * np.sum(A ** 2) / self.K_
+            GA = GA + 2.0 * self.reg_A * A / self.K_
         gM, gS = self._grad_A(GA, M)
         lay, n = self._layout()
         g = np.zeros(n)
@@ -465,7 +485,7 @@ class SEDS:
 
     # ------------------------------------------------------------------ persistence (JSON)
     _PARAMS = ("n_components", "objective", "random_state", "max_iter", "tol", "eps", "min_std",
-               "em_max_iter", "reg_covar")
+               "em_max_iter", "reg_covar", "reg_A")
     _FITTED = ("priors_", "means_", "covariances_", "A_", "target_")
 
     def save(self, path) -> None:
