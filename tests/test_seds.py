@@ -143,3 +143,18 @@ def test_bad_input():
         SEDS(2).fit([a, a], dt=0.1, target=np.zeros(3))
     with pytest.raises(ValueError, match="objective"):
         SEDS(2, objective="foo").fit([a], dt=0.1)
+
+
+@pytest.mark.parametrize("objective", ["mse", "likelihood"])
+def test_analytic_gradients_match_finite_differences(objective):
+    from scipy.optimize import approx_fprime
+
+    rng = np.random.default_rng(0)
+    X, V = rng.normal(size=(60, 2)), rng.normal(size=(60, 2))
+    model = SEDS(3, objective=objective, random_state=0)
+    model.d_, model.K_ = 2, 3
+    theta = model._init_params(X, V) + rng.normal(0, 0.05, model._layout()[1])
+    fun = model._mse if objective == "mse" else model._nll
+    analytic = fun(theta, X, V)[1]
+    numeric = approx_fprime(theta, lambda t: fun(t, X, V)[0], 1e-6)
+    np.testing.assert_allclose(analytic, numeric, rtol=1e-3, atol=1e-5)

@@ -347,22 +347,10 @@ class SEDS:
         f = np.sum(R ** 2) / N
         G = 2.0 * R / N                                          # dF/dP
         GA = np.einsum("nk,ni,nj->kij", H, G, X)
-        if self.reg_A:
-            f += self.reg_A * np.sum(A ** 2) / self.K_
-            GA = GA + 2.0 * self.reg_A * A / self.K_
         Cnk = np.einsum("ni,nki->nk", G, Y)
         E = H * (Cnk - np.sum(H * Cnk, axis=1, keepdims=True))   # dF/dl_nk
-        gw = E.sum(0)
         gmu, gL = self._grad_gauss(E, Z, Linv)
-        gM, gS = self._grad_A(GA, M)
-        lay, n = self._layout()
-        g = np.zeros(n)
-        g[lay["w"]] = gw
-        g[lay["mu"]] = gmu.reshape(-1)
-        g[lay["L"]] = self._chol_grad(L, gL)
-        g[lay["M"]] = gM
-        g[lay["S"]] = gS
-        return f, g
+        return self._finish(f, GA, A, M, L, E.sum(0), gmu, gL)
 
     def _nll(self, theta, X, V):
         w, mu, L, M, A, C = self._unpack(theta)
@@ -386,6 +374,10 @@ class SEDS:
         _, gC = self._grad_gauss(E, Zv, Cinv)
         Wz = np.einsum("kji,knj->kni", Cinv, Zv)                 # C^-1 u
         GA = np.einsum("nk,kni,nj->kij", E, Wz, X)
+        return self._finish(f, GA, A, M, L, gw, gmu, gL, C, gC)
+
+    def _finish(self, f, GA, A, M, L, gw, gmu, gL, C=None, gC=None):
+        """Add the ridge on the A_k to an objective and pack its gradient in parameter order."""
         if self.reg_A:
             f += self.reg_A * np.sum(A ** 2) / self.K_
             GA = GA + 2.0 * self.reg_A * A / self.K_
@@ -397,7 +389,8 @@ class SEDS:
         g[lay["L"]] = self._chol_grad(L, gL)
         g[lay["M"]] = gM
         g[lay["S"]] = gS
-        g[lay["C"]] = self._chol_grad(C, gC)
+        if C is not None:
+            g[lay["C"]] = self._chol_grad(C, gC)
         return f, g
 
     # ------------------------------------------------------------------ export / predict
