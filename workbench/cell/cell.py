@@ -51,7 +51,6 @@ class Cell:
         self.physics, self.cfg = physics, cell
         if not 0 < physics.dt <= 0.01:
             raise ConfigError("physics.dt", f"got {physics.dt}, expected 0 < dt <= 0.01 s")
-        self.rng = np.random.default_rng(seed)
         self.client = p.connect(p.DIRECT)
         try:
             self._build(physics, cell, seed)

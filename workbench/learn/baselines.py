@@ -21,6 +21,18 @@ def _points(sequences) -> np.ndarray:
     return np.asarray(pts, float)
 
 
+def _write(path, fmt: str, data: dict) -> None:
+    Path(path).write_text(json.dumps({"format": fmt, **data}))
+
+
+def _read(path, fmt: str) -> dict:
+    """A model file's fields, after checking it is a ``fmt`` file."""
+    data = json.loads(Path(path).read_text())
+    if data.get("format") != fmt:
+        raise ValueError(f"{path}: expected a {fmt} JSON file")
+    return data
+
+
 def _symbols(values: np.ndarray, n_symbols: int) -> list[int]:
     return [int(v) for v in np.clip(np.rint(values), 1, n_symbols)]
 
@@ -55,15 +67,13 @@ class GMRSequence:
         return _symbols(self.predict(np.arange(n)), self.n_symbols)
 
     def save(self, path) -> None:
-        Path(path).write_text(json.dumps({"format": "workbench.GMRSequence/1", "n_components": self.n_components_,
-                                          "n_symbols": self.n_symbols, "priors": self.priors_.tolist(),
-                                          "means": self.means_.tolist(), "covariances": self.covariances_.tolist()}))
+        _write(path, "workbench.GMRSequence/1", {"n_components": self.n_components_, "n_symbols": self.n_symbols,
+                                                  "priors": self.priors_.tolist(), "means": self.means_.tolist(),
+                                                  "covariances": self.covariances_.tolist()})
 
     @classmethod
     def load(cls, path) -> "GMRSequence":
-        d = json.loads(Path(path).read_text())
-        if d.get("format") != "workbench.GMRSequence/1":
-            raise ValueError(f"{path}: expected a workbench.GMRSequence/1 JSON file")
+        d = _read(path, "workbench.GMRSequence/1")
         self = cls(d["n_components"], d["n_symbols"])
         self.n_components_ = d["n_components"]
         self.priors_, self.means_, self.covariances_ = (np.asarray(d[k]) for k in ("priors", "means", "covariances"))
@@ -94,14 +104,12 @@ class LWRSequence:
         return _symbols(self.predict(np.arange(n)), self.n_symbols)
 
     def save(self, path) -> None:
-        Path(path).write_text(json.dumps({"format": "workbench.LWRSequence/1", "bandwidth": self.bandwidth,
-                                          "n_symbols": self.n_symbols, "points": self.points_.tolist()}))
+        _write(path, "workbench.LWRSequence/1", {"bandwidth": self.bandwidth, "n_symbols": self.n_symbols,
+                                                  "points": self.points_.tolist()})
 
     @classmethod
     def load(cls, path) -> "LWRSequence":
-        d = json.loads(Path(path).read_text())
-        if d.get("format") != "workbench.LWRSequence/1":
-            raise ValueError(f"{path}: expected a workbench.LWRSequence/1 JSON file")
+        d = _read(path, "workbench.LWRSequence/1")
         self = cls(d["bandwidth"], d["n_symbols"])
         self.points_ = np.asarray(d["points"])
         return self
