@@ -97,24 +97,41 @@ class Sampler:
         self.emit("/log", {"level": level, "message": message, "name": "workbench.record"})
 
 
+class StopRequest:
+    """Ctrl-C / SIGTERM while recording. The first signal is only noted, and acted on between
+    physics steps, so a step, its samples and their writes to the writer are never cut in half
+    (blocking the signal would not do: another thread may take it); a second one stops at once."""
+
+    def __init__(self):
+        self.signal: int | None = None
+
+    def check(self) -> None:
+        if self.signal is not None:
+            raise KeyboardInterrupt(f"signal {self.signal}")
+
+
 @contextmanager
-def sigterm_as_interrupt():
-    """SIGTERM raises KeyboardInterrupt in the main thread, so both stop a recording cleanly."""
+def stop_between_steps():
+    stop = StopRequest()
     if threading.current_thread() is not threading.main_thread():
-        yield
+        yield stop
         return
 
     def handler(signum, frame):
-        raise KeyboardInterrupt(f"signal {signum}")
+        if stop.signal is not None:
+            raise KeyboardInterrupt(f"signal {signum} (second)")
+        stop.signal = signum
 
-    previous = signal.signal(signal.SIGTERM, handler)
+    previous = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
-        yield
+        yield stop
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        for s, h in previous.items():
+            signal.signal(s, h)
 
 
-def record_demo(cfg, demo: int, stem: Path, writer: Writer, progress=None) -> dict:
+def record_demo(cfg, demo: int, stem: Path, writer: Writer, progress=None,
+                stop: StopRequest | None = None) -> dict:
     """Record one demonstration to ``stem``.mcap and ``stem``.rrd; returns its summary."""
     seed = int(cfg.seed)
     config_yaml = OmegaConf.to_yaml(cfg, resolve=True)
@@ -141,6 +158,8 @@ def record_demo(cfg, demo: int, stem: Path, writer: Writer, progress=None) -> di
             def tick():
                 cell.step()
                 sampler.sample()
+                if stop is not None:
+                    stop.check()
 
             def phase(name):
                 sampler.emit("/events", {"event": "phase", "phase": name, "demo": demo})
@@ -174,12 +193,14 @@ def record_run(cfg, out_dir: Path) -> dict:
         raise ConfigError("demos", f"got {cfg.demos}, expected >= 1")
     out_dir.mkdir(parents=True, exist_ok=True)
     run = {"experiment": cfg.name, "seed": int(cfg.seed), "demos": []}
-    with sigterm_as_interrupt(), Writer(cfg.record.queue_size) as writer:
+    with stop_between_steps() as stop, Writer(cfg.record.queue_size) as writer:
         progress = tqdm(range(cfg.demos), desc=f"record {cfg.name}", unit="demo")
         try:
             for demo in progress:
-                run["demos"].append(record_demo(cfg, demo, out_dir / f"demo_{demo:03d}", writer, progress))
+                stop.check()
+                run["demos"].append(record_demo(cfg, demo, out_dir / f"demo_{demo:03d}", writer, progress, stop))
                 (out_dir / "run.json").write_text(json.dumps(run, indent=2))
+            stop.check()
         except BaseException:
             run["interrupted"] = True
             (out_dir / "run.json").write_text(json.dumps(run, indent=2))

@@ -124,9 +124,8 @@ class Writer:
             self._wait_ready()
             msg = None
         try:
-            with _signals_deferred():
-                for pending in self.backlog + ([msg] if msg is not None else []):
-                    self.conn.send(pending)
+            for pending in self.backlog + ([msg] if msg is not None else []):
+                self.conn.send(pending)
             self.backlog = []
         except (BrokenPipeError, ConnectionResetError, OSError):
             self._check()
@@ -196,23 +195,6 @@ class Writer:
 
     def __exit__(self, *exc):
         self.shutdown()
-
-
-_DEFERRED = {signal.SIGINT, signal.SIGTERM}
-
-
-@contextmanager
-def _signals_deferred():
-    """Hold Ctrl-C / SIGTERM while a message is written, so an interrupt never leaves half a
-    message in the pipe; the signal is delivered as soon as the write is done."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    previous = signal.pthread_sigmask(signal.SIG_BLOCK, _DEFERRED)
-    try:
-        yield
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
 
 
 @contextmanager
