@@ -1,11 +1,16 @@
 """AMP scripts: Table 1's motion numbers, the parser's errors, and properties over any text."""
 
+import json
+from dataclasses import replace
+
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from workbench.amp import SPECS, Instruction, Script, ScriptError, parse
 from workbench.amp.language import AXIS_MOTION, IMAGE_PROGRAMS, IO_MOTION, LIGHTS
+from workbench.config import SKILLS
+from workbench.record.topics import spec_for
 
 ALL = """# every instruction once
 RobotMove tray_above speed=200
@@ -68,9 +73,7 @@ def test_every_malformed_line_is_reported():
     assert err.value.line == 1
 
 
-@settings(max_examples=300, deadline=None)
-@given(st.text())
-def test_any_text_parses_or_fails_with_a_structured_error(text):
+def _parses_or_fails_with_a_structured_error(text):
     try:
         script = parse(text, source="fuzz")
     except ScriptError as e:
@@ -79,6 +82,12 @@ def test_any_text_parses_or_fails_with_a_structured_error(text):
         assert [p.line for p in e.errors] == sorted({p.line for p in e.errors})  # one per line
     else:
         assert isinstance(script, Script) and all(i.name in SPECS for i in script)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.text())
+def test_any_text_parses_or_fails_with_a_structured_error(text):
+    _parses_or_fails_with_a_structured_error(text)
 
 
 def _instructions():
@@ -108,3 +117,80 @@ def test_scripts_round_trip_through_text(instructions):
     again = parse(script.text())
     assert [(i.name, i.args) for i in again] == [(i.name, i.args) for i in instructions]
     assert again.motions == script.motions
+
+
+LABELLED = """@part part03
+@skill grasp   # directives label every following instruction
+RobotMove tray_above
+IO manipulator on
+@skill -
+LightSource upper 0.5
+@part gear
+@skill insert1
+ForceControlAxis 6 -4.0 0.5 2.0
+"""
+
+
+def test_directives_label_the_instructions_that_follow():
+    script = parse(LABELLED)
+    assert [(i.part, i.skill) for i in script] == [("part03", "grasp"), ("part03", "grasp"), ("part03", ""),
+                                                   ("gear", "insert1")]
+    assert [i.line for i in script] == [3, 4, 6, 9] and script.motions == [1, 5, 8, 11]
+    assert parse(script.text()).text() == script.text()
+    assert [(i.part, i.skill) for i in parse(ALL)] == [("", "")] * 12
+
+
+@pytest.mark.parametrize("line, col, expected", [
+    ("@skil grasp", 1, "a directive, one of @part, @skill (did you mean @skill?)"),
+    ("@ grasp", 1, "a directive"),
+    ("@skill grab", 8, "skill: one of grasp, handover, alignment, insert1, insert2, or - (none) (did you mean grasp?)"),
+    ("@skill", 8, "skill: one of grasp"),
+    ("@part   # no name", 7, "part: a name"),
+    ("@part 3rd", 7, "part: a name (letters, digits, _)"),
+    ("@part gear extra", 12, "end of line (@part <name>)"),
+])
+def test_malformed_directives_name_line_column_and_what_was_expected(line, col, expected):
+    with pytest.raises(ScriptError) as err:
+        parse(f"RobotMove home\n{line}\nRobotMove home\n", source="bad.amp")
+    e = err.value
+    assert (e.source, e.line, e.col) == ("bad.amp", 2, col) and expected in e.expected
+    assert str(e).startswith(f"bad.amp:2:{col}: expected ") and len(e.errors) == 1
+
+
+# text made of script-like words, so directives and instructions (good and bad) are common
+WORDS = st.sampled_from(["@part", "@skill", "@", "@parts", "grasp", "insert2", "-", "gear", "3x", "RobotMove",
+                         "home", "IO", "fixture", "on", "AxisMove", "5", "1.5", "speed=2", "#", " ", "\t", "\n"])
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.lists(WORDS, max_size=30).map(" ".join))
+def test_script_like_text_parses_or_fails_with_a_structured_error(text):
+    _parses_or_fails_with_a_structured_error(text)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.tuples(_instructions(), st.sampled_from(("",) + SKILLS),
+                          st.sampled_from(["", "part03", "gear", "_p1"])), max_size=20))
+def test_labelled_scripts_round_trip_through_text(labelled):
+    instructions = [replace(i, skill=s, part=p) for i, s, p in labelled]
+    script = Script(tuple(instructions))
+    again = parse(script.text())
+    key = lambda i: (i.name, i.args, i.skill, i.part)  # noqa: E731 - equal up to line numbers
+    assert list(map(key, again)) == list(map(key, instructions))
+    assert again.text() == script.text()
+    labels = [("", "")] + [(i.part, i.skill) for i in instructions]
+    changes = sum(a[k] != b[k] for a, b in zip(labels, labels[1:]) for k in (0, 1))
+    assert script.text().count("@") == changes  # a directive exactly where a label changes
+
+
+def test_executed_instruction_message_has_the_topic_fields():
+    kind = spec_for("/amp/instruction").kind
+    ins = parse(LABELLED, source="part03.amp").instructions[0]
+    msg = ins.message(0, "part03.amp", 1.0, 2.5, result={"x_m": 0.01})
+    assert list(msg) == list(kind.json_schema["required"]) == list(kind.FIELDS)
+    assert msg["motion"] == 1 and (msg["skill"], msg["part"], msg["line"]) == ("grasp", "part03", 3)
+    assert json.loads(json.dumps(msg)) == msg
+    assert kind.rows(msg) == {"index": 0.0, "line": 3.0, "motion": 1.0, "start": 1.0, "end": 2.5, "ok": 1.0,
+                              "result.x_m": 0.01}
+    with pytest.raises(ValueError, match="outcome: got 'done', expected one of ok, failed, timeout"):
+        ins.message(0, "x", 0, 1, outcome="done")

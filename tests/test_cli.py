@@ -24,7 +24,7 @@ def test_topics_prints_the_table():
 def test_bad_values_name_the_key_and_what_was_expected(tmp_path):
     out = _run("record", "cell.parts.hole.kind=washer", f"hydra.run.dir={tmp_path}")
     assert out.returncode != 0
-    assert "cell.parts.hole.kind: unknown part kind 'washer', expected one of: hole, peg" in out.stderr
+    assert "cell.parts.hole.kind: unknown part kind 'washer', expected one of: block, hole, peg" in out.stderr
     out = _run("record", "demos=many", f"hydra.run.dir={tmp_path}")
     assert out.returncode != 0 and "demos" in out.stderr and "Integer" in out.stderr
     out = _run("record", "cell=nowhere", f"hydra.run.dir={tmp_path}")

@@ -12,6 +12,8 @@ import sys
 VERBS = {
     "record": ("workbench.apps.record", None, "record scripted demonstrations (Hydra overrides)"),
     "report": ("workbench.apps.report", "run", "write reports/<experiment>/index.{md,html}"),
+    "learn": ("workbench.apps.learn", "run", "fit the skill models of a run: <run>/models/"),
+    "evaluate": ("workbench.apps.evaluate", "run", "BLEU, leave-one-part-out, closed loop: <run>/evaluation.json"),
     "view": ("workbench.apps.view", "file", "open a .rrd (or .mcap) in the Rerun viewer"),
     "recover": ("workbench.apps.recover", "file", "rebuild a valid .mcap/.rrd from a killed recording"),
     "topics": (None, None, "print the topic table"),

@@ -59,7 +59,11 @@ class GripperConfig:
     stroke: float = 8.0  # mm each finger opens from the centre line
     finger_size: list[float] = field(default_factory=lambda: [4.0, 6.0, 20.0])  # mm
     palm_size: list[float] = field(default_factory=lambda: [30.0, 30.0, 8.0])  # mm
+    # mm, the palm's box off the fingers' centre line: [x, 0, 0] with x > palm half length makes
+    # a side-mounted gripper whose palm leaves the part's top free for another gripper (a handover)
+    palm_offset: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
     grip_force: float = 5000.0  # mN per finger
+    color: list[float] = field(default_factory=lambda: [0.25, 0.25, 0.28, 1.0])  # palm and fingers
     max_velocity: float = 20.0  # mm/s
     mass: float = 0.1  # kg per finger; the palm weighs the same
 
@@ -92,6 +96,8 @@ class CameraConfig:
     renderer: str = "tiny"  # tiny | egl (where available; falls back to tiny)
     mount: str = ""  # a manipulator link frame (e.g. gantry/z): the camera moves with it, and
     #                  position/target/up are in that frame; "" = fixed in the world
+    lights: list[str] = field(default_factory=list)  # the cell lights that illuminate it ([] = all)
+    mirror: bool = False  # image flipped left-right (seen through a prism or mirror)
 
 
 @dataclass
@@ -107,6 +113,21 @@ class FixtureConfig:
 
 
 @dataclass
+class AmpCellConfig:
+    """How AMP instructions (seed 000, Table 1) address the cell's modules; empty in cells that
+    run no AMP scripts."""
+
+    robot: str = ""  # the manipulator RobotMove / RobotAdjusting drive (the MJRM)
+    axes: dict[int, str] = field(default_factory=dict)  # axis number -> <manipulator>/<axis>
+    # IO device -> what it switches: manipulator, aemm -> a manipulator with a gripper;
+    # fixture -> a fixture; screwdriver -> a switch
+    io: dict[str, str] = field(default_factory=dict)
+    lights: dict[str, str] = field(default_factory=dict)  # upper, lower -> cell light
+    cameras: dict[str, str] = field(default_factory=dict)  # tray, upper, lower -> cell camera
+    force_sensor: str = ""  # the manipulator whose F/T sensor ForceControlAxis reads (the MAM)
+
+
+@dataclass
 class CellConfig:
     name: str = MISSING
     manipulators: dict[str, ManipulatorConfig] = field(default_factory=dict)
@@ -116,11 +137,14 @@ class CellConfig:
     # name -> {kind: peg|hole, ...}: checked against the parts catalog when the cell is built
     parts: dict[str, Any] = field(default_factory=dict)
     table_size: list[float] = field(default_factory=lambda: [400.0, 400.0, 10.0])  # mm
+    switches: list[str] = field(default_factory=list)  # plain IO outputs (e.g. a screwdriver)
+    amp: AmpCellConfig = field(default_factory=AmpCellConfig)
 
 
 @dataclass
 class DemoConfig:
-    name: str = "pick_insert"
+    name: str = "pick_insert"  # pick_insert | amp
+    script: str = ""  # amp: run this AMP script file instead of a teacher's (`workbench run-script`)
     manipulator: str = "gantry"
     part: str = "peg"  # the part that is carried
     target: str = "hole"  # the part it is inserted into
@@ -151,6 +175,88 @@ class RecordConfig:
     queue_size: int = 256  # samples buffered for the writer thread
 
 
+SKILLS = ("grasp", "handover", "alignment", "insert1", "insert2")  # seed 000, section III
+
+
+@dataclass
+class AmpPartConfig:
+    """One of seed 000's parts: its skills, the target part's shape and its basal part's fit."""
+
+    skills: list[str] = MISSING  # in order, from SKILLS
+    shape: str = "cylinder"  # cylinder | box (square section: 90° symmetric, a square hole)
+    radius: float = 4.0  # mm (half width for a box)
+    length: float = 32.0  # mm
+    clearance: float = 0.1  # mm, diametral, of the basal part's hole
+    chamfer: float = 0.4  # mm x 45° at the hole's entry
+    depth: float = 12.0  # mm, of the hole
+    placement_error: float = 0.3  # mm: the basal part lies within ± this of the MAM's centre
+    placement_yaw_error: float = 0.0  # deg, likewise (box parts)
+    color: list[float] = field(default_factory=lambda: [0.85, 0.7, 0.3, 1.0])
+
+
+@dataclass
+class AmpTeachConfig:
+    """Teach-pendant positions of the modular cell (mm, deg, % of max speed), taught once."""
+
+    tray_above_z: float = 120.0  # MJRM TCP height over the tray
+    avoid: list[float] = field(default_factory=lambda: [-50.0, 60.0, 240.0, 0.0])  # avoidance point
+    avoid_alt: list[float] = field(default_factory=lambda: [20.0, 40.0, 260.0, 0.0])  # a second one
+    assembly_xy: list[float] = field(default_factory=lambda: [150.0, 0.0])  # the MAM's centre
+    carry_z: float = 240.0  # MJRM TCP height while carrying over the assembly area
+    measure_z: float = 145.0  # target part's bottom while the CAM images it (working distance)
+    entry_gap: float = 1.0  # mm above the hole's entry where insertion starts
+    grip_depth: float = 9.0  # MJRM TCP below the part's top (its fingers end flush with the top)
+    aemm_grip_depth: float = 6.0  # AEMM TCP below the part's top (its palm 1 mm above the top)
+    aemm_ready_z: float = 295.0  # AEMM TCP height while waiting (clear of the MJRM carrying a part)
+    cam_in: float = 240.0  # axis 4 with the CAM's cameras on the assembly axis
+    cam_out: float = 0.0
+    light: float = 1.0  # LightSource intensity for imaging
+    approach_speed: float = 30.0  # % for the last moves onto a part
+    insert_speed: float = 10.0  # %
+    force_band: list[float] = field(default_factory=lambda: [0.2, 6.0])  # N, ForceControlAxis
+    press_depth: float = 0.5  # mm the AEMM presses below the seated position (ends on the force band)
+
+
+@dataclass
+class AmpDemoConfig:
+    """Scripted AMP teachers (seed 000): demo i assembles part ``order[i % len(order)]``."""
+
+    parts: dict[str, AmpPartConfig] = field(default_factory=dict)
+    order: list[str] = field(default_factory=list)  # [] = parts in their listed order
+    tray_jitter_xy: float = 8.0  # mm, part position in the tray (uniform ±)
+    tray_jitter_yaw: float = 40.0  # deg, box parts (uniform ±)
+    p_open_first: float = 0.5  # an engineer opens the gripper before moving (probabilities)
+    p_second_avoid: float = 0.3  # passes a second avoidance point
+    p_remeasure: float = 0.4  # measures and adjusts a second time in alignment
+    p_light_order: float = 0.5  # switches the lower light first
+    timeout: float = 30.0  # s, an instruction that runs longer fails
+    teach: AmpTeachConfig = field(default_factory=AmpTeachConfig)
+
+
+@dataclass
+class LearnConfig:
+    """`workbench learn`: one model per skill and method, fitted on the segments of a run."""
+
+    n_states: int = 11  # HMM states per skill (the paper's grasp model has 11)
+    max_jump: int = 2  # left-to-right band: i -> i .. i + max_jump
+    n_iter: int = 200  # Baum-Welch iterations at most
+    # GMR components per skill (the paper's K), capped by the data
+    gmr_components: dict[str, int] = field(default_factory=lambda: {
+        "grasp": 35, "handover": 13, "alignment": 20, "insert1": 7, "insert2": 10})
+    lwr_bandwidth: float = 1.0  # steps, Gaussian kernel width of LWR
+    generate: str = "greedy"  # HMM generation: greedy (eq. 8-10 + stall rule) | viterbi
+
+
+@dataclass
+class EvaluateConfig:
+    """`workbench evaluate`: BLEU of each method against the demonstrations, and the closed loop."""
+
+    bleu_order: int = 4  # max n-gram order
+    smoothing: str = "exp"  # none | floor | add-k | exp (sacrebleu)
+    leave_one_part_out: bool = True
+    closed_loop_seeds: int = 10  # gear-piece onto gear-shaft runs with the generated sequences
+
+
 @dataclass
 class Config:
     name: str = "pick_insert"  # experiment name: recordings/<name>/, reports/<name>/
@@ -161,6 +267,21 @@ class Config:
     cell: CellConfig = field(default_factory=CellConfig)
     demo: DemoConfig = field(default_factory=DemoConfig)
     record: RecordConfig = field(default_factory=RecordConfig)
+    amp: AmpDemoConfig = field(default_factory=AmpDemoConfig)
+    learn: LearnConfig = field(default_factory=LearnConfig)
+    evaluate: EvaluateConfig = field(default_factory=EvaluateConfig)
+
+
+@dataclass
+class StageConfig:
+    """`workbench learn` / `workbench evaluate` on a recorded run (or every job of a sweep). The
+    run's own recorded config gives learn/evaluate settings; command-line overrides win."""
+
+    run: str = ""  # a run or sweep directory; empty = newest run of `name`
+    name: str = "pick_insert"
+    recordings_dir: str = "recordings"
+    learn: LearnConfig = field(default_factory=LearnConfig)
+    evaluate: EvaluateConfig = field(default_factory=EvaluateConfig)
 
 
 @dataclass
@@ -184,4 +305,5 @@ def register() -> None:
     cs.store(group="cell", name="schema", node=CellConfig)
     cs.store(group="demo", name="schema", node=DemoConfig)
     cs.store(name="report_schema", node=ReportConfig)
+    cs.store(name="stage_schema", node=StageConfig)
     cs.store(name="file_schema", node=FileConfig)

@@ -3,6 +3,10 @@
 Eight instructions, twelve motion numbers: the number follows from the instruction and, for
 AxisMove and IO, from which module's axis or IO it drives. Axes are numbered as in the paper:
 1-3 the MAM (X, Y, θz), 4 and 7 the CAM, 5-6 the AEMM.
+
+Each instruction may carry the part it works on and the skill it belongs to (script directives
+``@part`` / ``@skill``); the recorded ``/amp/instruction`` messages keep both, so demonstrations
+can be cut into per-skill segments (``workbench.amp.segment``).
 """
 
 from __future__ import annotations
@@ -18,6 +22,9 @@ IMAGE_PROGRAMS = ("tray_pose", "pose_error")
 MOTION_NAMES = {1: "RobotMove", 2: "AxisMove(1,2,3)", 3: "AxisMove(5,6)", 4: "AxisMove(4,7)",
                 5: "IO(manipulator)", 6: "IO(fixture)", 7: "IO(AEMM)", 8: "LightSource",
                 9: "ImageProcessing", 10: "AdjustWithResult", 11: "ForceControlAxis", 12: "RobotAdjusting"}
+DIRECTIVES = ("part", "skill")  # `@part <name>`, `@skill <name>`; `-` clears
+CLEAR = "-"
+OUTCOMES = ("ok", "failed", "timeout")  # of an executed instruction (/amp/instruction)
 
 
 @dataclass(frozen=True)
@@ -72,6 +79,8 @@ class Instruction:
     name: str
     args: dict = field(default_factory=dict)
     line: int = 0  # 1-based line in the script's source
+    skill: str = ""  # one of workbench.config.SKILLS, or "" (none given)
+    part: str = ""  # the part being assembled, or ""
 
     @property
     def motion(self) -> int:
@@ -95,11 +104,39 @@ class Instruction:
             out.append(str(value) if p.required else f"{p.name}={value}")
         return " ".join(out)
 
+    def message(self, index: int, source: str, start: float, end: float, outcome: str = "ok",
+                result: dict | None = None, error: str = "") -> dict:
+        """The ``/amp/instruction`` payload of this instruction once executed (times: sim s)."""
+        if outcome not in OUTCOMES:
+            raise ValueError(f"outcome: got {outcome!r}, expected one of {', '.join(OUTCOMES)}")
+        return {"index": int(index), "line": self.line, "source": str(source), "motion": self.motion,
+                "name": self.name, "args": dict(self.args), "start": float(start), "end": float(end),
+                "outcome": outcome, "skill": self.skill, "part": self.part, "result": dict(result or {}),
+                "error": error}
+
+
+FRAMES = ("world", "vision")  # of a point: the world, or the part pose ImageProcessing tray_pose found
+
+
+@dataclass(frozen=True)
+class Point:
+    """A taught robot point: TCP position (mm) and yaw (deg), in the world or, frame ``vision``,
+    in the frame of the part found by ``ImageProcessing tray_pose`` (z stays absolute)."""
+
+    xyz: tuple[float, float, float]
+    yaw: float = 0.0
+    frame: str = "world"
+
+    def text(self, name: str) -> str:
+        nums = " ".join(f"{v:.6g}" for v in (*self.xyz, self.yaw))
+        return f"@point {name} {nums}" + (f" {self.frame}" if self.frame != "world" else "")
+
 
 @dataclass(frozen=True)
 class Script:
     instructions: tuple[Instruction, ...]
     source: str = "<string>"
+    points: dict[str, Point] = field(default_factory=dict)  # `@point` lines, for RobotMove
 
     @property
     def motions(self) -> list[int]:
@@ -107,7 +144,17 @@ class Script:
         return [i.motion for i in self.instructions]
 
     def text(self) -> str:
-        return "".join(i.text() + "\n" for i in self.instructions)
+        """The script as text: its ``@point`` lines, then the instructions with a ``@part`` /
+        ``@skill`` line wherever they change."""
+        lines, current = [p.text(n) for n, p in self.points.items()], {d: "" for d in DIRECTIVES}
+        for i in self.instructions:
+            for d in DIRECTIVES:
+                value = getattr(i, d)
+                if value != current[d]:
+                    lines.append(f"@{d} {value or CLEAR}")
+                    current[d] = value
+            lines.append(i.text())
+        return "".join(line + "\n" for line in lines)
 
     def __len__(self) -> int:
         return len(self.instructions)

@@ -37,6 +37,8 @@ class Camera:
         self.width, self.height = cfg.width, cfg.height
         fy = cfg.height / 2 / math.tan(math.radians(cfg.fov_y) / 2)
         self.K = np.array([[fy, 0, cfg.width / 2], [0, fy, cfg.height / 2], [0, 0, 1]])
+        if cfg.mirror:  # u -> width - u
+            self.K[0, 0] = -fy
         self.proj = p.computeProjectionMatrixFOV(cfg.fov_y, cfg.width / cfg.height, cfg.near, cfg.far,
                                                  physicsClientId=client)
         self.renderer = p.ER_TINY_RENDERER
@@ -66,6 +68,17 @@ class Camera:
             self._mounted_at = (pos, orn)
             self._place(np.asarray(pos, float), Rotation.from_quat(orn).as_matrix())
 
+    def render_from(self, origin, rot, lights: dict[str, "Light"]) -> tuple[np.ndarray, np.ndarray]:
+        """An image as if the camera's mount were at (origin mm, rot 3x3), and the world-to-camera
+        matrix it was taken with (for teaching templates away from the working pose)."""
+        self._place(np.asarray(origin, float), np.asarray(rot, float))
+        saved, self.mount_pose = self.mount_pose, None
+        try:
+            return self.render(lights, own_lights=False), self.world_to_cam.copy()
+        finally:
+            self.mount_pose, self._mounted_at = saved, None
+            self._place(np.zeros(3), np.eye(3))
+
     def pose(self) -> tuple[np.ndarray, np.ndarray]:
         """Camera optical frame (x right, y down, z forward) in the world: position (mm), xyzw."""
         self._follow()
@@ -78,16 +91,23 @@ class Camera:
         uv = pts[:, :3] @ self.K.T
         return uv[:, :2] / uv[:, 2:3]
 
-    def render(self, lights: dict[str, "Light"]) -> np.ndarray:
-        """An RGB image (H, W, 3) uint8 lit by the cell's lights."""
+    def render(self, lights: dict[str, "Light"], own_lights: bool = True) -> np.ndarray:
+        """An RGB image (H, W, 3) uint8 lit by the cell's lights: those of ``cfg.lights`` if given
+        (and ``own_lights``), else all of ``lights``."""
         self._follow()
+        if self.cfg.lights and own_lights:
+            lights = {name: lights[name] for name in self.cfg.lights}
         shading = combine_lights(lights)
+        if shading["lightDiffuseCoeff"] + shading["lightAmbientCoeff"] == 0:  # no light: a black image
+            return np.zeros((self.height, self.width, 3), np.uint8)
         _, _, rgba, _, _ = p.getCameraImage(self.width, self.height, self.view, self.proj,
                                             renderer=self.renderer, shadow=0, **shading,
                                             physicsClientId=self.client)
         img = np.asarray(rgba, dtype=np.uint8).reshape(self.height, self.width, 4)[:, :, :3]
         if self.renderer != p.ER_TINY_RENDERER:  # the OpenGL path ignores light parameters
             img = np.clip(img * min(1.0, shading["lightDiffuseCoeff"] + shading["lightAmbientCoeff"]), 0, 255)
+        if self.cfg.mirror:
+            img = img[:, ::-1]
         if self.cfg.noise_std > 0:
             img = img + self.rng.normal(0.0, self.cfg.noise_std, img.shape)
         return np.clip(img, 0, 255).astype(np.uint8)

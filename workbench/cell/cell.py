@@ -17,17 +17,22 @@ from .parts import build_part
 
 
 class Part:
-    def __init__(self, client: int, spec: BodySpec, cfg, table_top: float):
+    """A body of the parts catalog, resting on its support: the table, another part (a tray) or a
+    manipulator link (a stage's plate); ``support()`` gives the centre of that top face (mm)."""
+
+    def __init__(self, client: int, spec: BodySpec, cfg, support):
         self.client, self.spec, self.cfg, self.name = client, spec, cfg, spec.name
-        self.table_top = table_top
+        self.support = support
         self.body = create_body(client, spec, (0, 0, 0))
         self.place(cfg.position, cfg.yaw)
 
     def place(self, xy, yaw_deg: float) -> None:
-        """Put the part at rest on the table at (x, y) mm, rotated yaw_deg about z."""
-        z = self.table_top + self.spec.extra["bottom_offset"]
+        """Put the part at rest on its support at (x, y) mm from the support's centre (the table's
+        centre is the world origin), rotated yaw_deg about z."""
+        x0, y0, top = self.support()
+        z = top + self.spec.extra["bottom_offset"]
         orn = p.getQuaternionFromEuler((0, 0, math.radians(yaw_deg)))
-        p.resetBasePositionAndOrientation(self.body, (xy[0], xy[1], z), orn, physicsClientId=self.client)
+        p.resetBasePositionAndOrientation(self.body, (x0 + xy[0], y0 + xy[1], z), orn, physicsClientId=self.client)
         p.resetBaseVelocity(self.body, (0, 0, 0), (0, 0, 0), physicsClientId=self.client)
 
     def pose(self) -> tuple[tuple, tuple]:
@@ -80,12 +85,18 @@ class Cell:
         self.parts: dict[str, Part] = {}
         for name, node in cell.parts.items():
             spec, part_cfg = build_part(name, node)
-            self.parts[name] = Part(c, spec, part_cfg, self.table_top)
+            self.parts[name] = Part(c, spec, part_cfg, self._support(name, part_cfg.support))
+        self.switches = {name: False for name in cell.switches}
         for m in self.manipulators.values():
             if m.gripper is not None:
                 m.gripper.parts = {n: part.body for n, part in self.parts.items() if part.spec.mass > 0}
         self.fixtures = {name: self._fixture(name, f) for name, f in cell.fixtures.items()}
         self.lights = {name: Light(name, l) for name, l in cell.lights.items()}
+        for name, cam in cell.cameras.items():
+            unknown = [l for l in cam.lights if l not in self.lights]
+            if unknown:
+                raise ConfigError(f"cell.cameras.{name}.lights", f"got {unknown}, expected lights of cell.lights: "
+                                  + ", ".join(self.lights))
         self.cameras = {name: Camera(c, name, cam, np.random.default_rng([seed, i]), self._mount(name, cam.mount),
                                      egl) for i, (name, cam) in enumerate(cell.cameras.items())}
         for body in [self.table] + [part.body for part in self.parts.values()]:
@@ -118,6 +129,27 @@ class Cell:
         if unknown:
             raise ConfigError(f"{key}.parts", f"got {unknown}, expected parts of cell.parts: {', '.join(self.parts)}")
         return Fixture(name, *where, {n: self.parts[n].body for n in cfg.parts}, self.client)
+
+    def _support(self, part: str, on: str):
+        """The function giving the centre (mm) of the top face a part rests on."""
+        if not on:
+            return lambda: (0.0, 0.0, self.table_top)
+        if on in self.parts:
+            other = self.parts[on]
+            return lambda: (*other.pose()[0][:2], other.top)
+        where = self._link(on)
+        if where is None:
+            raise ConfigError(f"cell.parts.{part}.support", f"got {on!r}, expected '' (the table), a part listed "
+                              f"before it ({', '.join(self.parts) or 'none'}) or {self._links_expected()}")
+        body, index = where
+        half = next(link.shapes[0].size for m in self.manipulators.values() for link in m.links
+                    if (m.body, link.index) == where)
+
+        def top():
+            pos, orn = p.getLinkState(body, index, computeForwardKinematics=1, physicsClientId=self.client)[4:6]
+            rot = np.array(p.getMatrixFromQuaternion(orn)).reshape(3, 3)
+            return pos[0], pos[1], pos[2] + float(np.abs(rot[2]) @ np.asarray(half))
+        return top
 
     def _mount(self, camera: str, frame: str):
         """The world-pose function of the manipulator link a camera is mounted on (None: fixed)."""
@@ -168,6 +200,8 @@ class Cell:
                                              "holding": m.gripper.grasped or ""}
         for name, f in self.fixtures.items():
             state[name] = {"closed": f.closed, "holding": ",".join(sorted(f.clamped))}
+        for name, on in self.switches.items():
+            state[name] = {"on": on}
         state["lights"] = {name: light.intensity for name, light in self.lights.items()}
         return state
 

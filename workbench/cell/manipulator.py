@@ -64,7 +64,9 @@ class Manipulator:
             palm = g.palm_size if g is not None else cfg.ft_sensor.flange_size
             palm_mass = g.mass if g is not None else 0.1
             last = cfg.axes[self.axis_names[-1]]
-            shape = Shape("box", tuple(s / 2 for s in palm), color=(0.25, 0.25, 0.28, 1.0))
+            offset = tuple(g.palm_offset) if g is not None else (0.0, 0.0, 0.0)
+            color = tuple(g.color) if g is not None else (0.25, 0.25, 0.28, 1.0)
+            shape = Shape("box", tuple(s / 2 for s in palm), position=offset, color=color)
             # The sensor joint is fixed; its parent is the last axis link, never link 0 (a fixed
             # joint under link 0 gets no contact response in PyBullet).
             parent = add(f"{name}/palm", [shape], palm_mass,
@@ -74,7 +76,7 @@ class Manipulator:
         if g is not None:
             fx, fy, fz = g.finger_size
             for side, sign in (("finger_left", 1.0), ("finger_right", -1.0)):
-                shape = Shape("box", (fx / 2, fy / 2, fz / 2), color=(0.15, 0.15, 0.15, 1.0))
+                shape = Shape("box", (fx / 2, fy / 2, fz / 2), color=tuple(v * 0.6 for v in g.color[:3]) + (1.0,))
                 add(f"{name}/{side}", [shape], g.mass, (0.0, sign * fy / 2, -(g.palm_size[2] + fz) / 2),
                     self.palm_link + 1, p.JOINT_PRISMATIC, (0.0, sign, 0.0), collide=True)
                 self.finger_links.append(len(self.links) - 1)
@@ -118,6 +120,12 @@ class Manipulator:
         for axis, value in targets.items():
             s = self.servo(axis)
             s.move_to(value * s.scale, speed=s.vmax * speed_scale)
+
+    def settled(self, tolerance: float = 0.01) -> bool:
+        """Every axis done and within ``tolerance`` (mm or deg) of its target, at rest."""
+        q, qd = self.joint_positions()
+        return all(s.done and abs(q[i] - s.target) <= tolerance * s.scale and abs(qd[i]) <= 10 * tolerance * s.scale
+                   for i, s in enumerate(self.servos))
 
     @property
     def idle(self) -> bool:

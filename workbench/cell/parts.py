@@ -21,7 +21,9 @@ HULL_MARGIN = 1e-3  # mm: Bullet grows convex hulls outward by ~1e-3 units; hole
 @dataclass
 class PartConfig:
     kind: str = "peg"
-    position: list[float] = field(default_factory=lambda: [0.0, 0.0])  # mm, on the table
+    position: list[float] = field(default_factory=lambda: [0.0, 0.0])  # mm, on its support
+    support: str = ""  # what it rests on at the start: "" = the table, else a part (e.g. a tray) or a
+    #              manipulator link frame (e.g. mam/palm); position is then relative to its centre
     yaw: float = 0.0  # deg
     color: list[float] = field(default_factory=lambda: [0.8, 0.5, 0.2, 1.0])
     friction: float = 0.5  # Bullet multiplies the two bodies' coefficients
@@ -43,7 +45,21 @@ class HoleConfig(PartConfig):
     wall: float = 10.0  # mm, wall thickness
     chamfer: float = 0.5  # mm x 45° at the entry (0 = sharp edge)
     segments: int = 24  # flat wall faces around the hole (4 = square hole)
+    mass: float = 0.0  # kg; 0 = fixed where it is placed (a block), > 0 = a loose part
     color: list[float] = field(default_factory=lambda: [0.35, 0.45, 0.6, 1.0])
+
+
+@dataclass
+class BlockConfig(PartConfig):
+    size: list[float] = field(default_factory=lambda: [40.0, 40.0, 10.0])  # mm
+    mass: float = 0.0  # kg; 0 = fixed (a tray, an obstacle)
+    color: list[float] = field(default_factory=lambda: [0.55, 0.55, 0.5, 1.0])
+
+
+def block(name: str, cfg: BlockConfig) -> BodySpec:
+    shape = Shape("box", tuple(s / 2 for s in cfg.size), color=tuple(cfg.color))
+    return BodySpec(name, (shape,), mass=cfg.mass, friction=cfg.friction,
+                    extra={"bottom_offset": cfg.size[2] / 2, "height": cfg.size[2], "radius": cfg.size[0] / 2})
 
 
 def peg(name: str, cfg: PegConfig) -> BodySpec:
@@ -85,11 +101,12 @@ def hole(name: str, cfg: HoleConfig) -> BodySpec:
         pts = (corners(inner, 0.0, theta) + corners(outer, 0.0, theta) + corners(outer, h, theta)
                + corners(inner + c, h, theta) + (corners(inner, h - c, theta) if c > 0 else []))
         shapes.append(Shape("convex", vertices=tuple(pts), color=tuple(cfg.color)))
-    return BodySpec(name, tuple(shapes), mass=0.0, friction=cfg.friction,
+    return BodySpec(name, tuple(shapes), mass=cfg.mass, friction=cfg.friction,
                     extra={"bottom_offset": 0.0, "height": h, "radius": inner - HULL_MARGIN})
 
 
-CATALOG: dict[str, tuple[type, Callable]] = {"peg": (PegConfig, peg), "hole": (HoleConfig, hole)}
+CATALOG: dict[str, tuple[type, Callable]] = {"peg": (PegConfig, peg), "hole": (HoleConfig, hole),
+                                             "block": (BlockConfig, block)}
 
 
 def build_part(name: str, node) -> tuple[BodySpec, PartConfig]:

@@ -1,5 +1,23 @@
-"""Demonstrators: scripted teachers that drive a cell through a skill."""
+"""Demonstrators: scripted teachers that drive a cell through a skill.
 
+``demonstrator(cfg, demo)`` gives the cell config demo ``demo`` runs on and a factory
+``make(cell, rng, stem)`` of its teacher, whose ``run(tick, phase, emit)`` returns the demo's result.
+"""
+
+from ..errors import ConfigError
 from .scripted import PHASES, DemoFailed, PickAndInsert
 
-__all__ = ["PHASES", "DemoFailed", "PickAndInsert"]
+DEMOS = ("pick_insert", "amp")
+
+
+def demonstrator(cfg, demo: int):
+    if cfg.demo.name == "pick_insert":
+        return cfg.cell, lambda cell, rng, stem: PickAndInsert(cell, cfg.demo, rng)
+    if cfg.demo.name == "amp":
+        from .amp_demo import AmpDemo
+
+        return AmpDemo.cell_config(cfg, demo), lambda cell, rng, stem: AmpDemo(cell, cfg, rng, demo, stem)
+    raise ConfigError("demo.name", f"got {cfg.demo.name!r}, expected one of {', '.join(DEMOS)}")
+
+
+__all__ = ["DEMOS", "PHASES", "DemoFailed", "PickAndInsert", "demonstrator"]

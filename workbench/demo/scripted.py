@@ -71,8 +71,9 @@ class PickAndInsert:
         return self.m.servo("rz").to_config_units(self.m.servo("rz").target)
 
     # -- the demonstration --------------------------------------------------------------------
-    def run(self, tick: Callable[[], None], phase: Callable[[str], None]) -> dict:
-        """Drive the cell; ``tick`` steps (and records) it once, ``phase`` announces a phase."""
+    def run(self, tick: Callable[[], None], phase: Callable[[str], None], emit=None) -> dict:
+        """Drive the cell; ``tick`` steps (and records) it once, ``phase`` announces a phase
+        (``emit(topic, payload)`` would log more; this teacher has nothing else to say)."""
         cfg, m = self.cfg, self.m
         safe = self.cell.table_top + cfg.safe_height
         part_top = self.part.top

@@ -18,7 +18,7 @@ from omegaconf import OmegaConf
 from tqdm import tqdm
 
 from ..cell import Cell
-from ..demo import DemoFailed, PickAndInsert
+from ..demo import DemoFailed, demonstrator
 from ..errors import ConfigError
 from ..units import M_PER_UNIT, N_PER_UNIT, NM_PER_UNIT, NS_PER_S
 from .manifest import build_manifest
@@ -135,9 +135,10 @@ def record_demo(cfg, demo: int, stem: Path, writer: Writer, progress=None,
     """Record one demonstration to ``stem``.mcap and ``stem``.rrd; returns its summary."""
     seed = int(cfg.seed)
     config_yaml = OmegaConf.to_yaml(cfg, resolve=True)
-    cell = Cell(cfg.physics, cfg.cell, seed=int(np.random.default_rng([seed, demo]).integers(2**31)))
+    cell_cfg, make_teacher = demonstrator(cfg, demo)
+    cell = Cell(cfg.physics, cell_cfg, seed=int(np.random.default_rng([seed, demo]).integers(2**31)))
     try:
-        teacher = PickAndInsert(cell, cfg.demo, np.random.default_rng([seed, demo, 1]))
+        teacher = make_teacher(cell, np.random.default_rng([seed, demo, 1]), stem)
         sampler = Sampler(cell, cfg.record.rates, writer)
         specs = []
         if cfg.record.mcap:
@@ -166,7 +167,7 @@ def record_demo(cfg, demo: int, stem: Path, writer: Writer, progress=None,
                 if progress is not None:
                     progress.set_postfix(demo=demo, phase=name)
 
-            result = teacher.run(tick, phase)
+            result = teacher.run(tick, phase, sampler.emit)
             outcome = "success" if result["inserted"] else "failed"
         except DemoFailed as exc:
             outcome = "failed"

@@ -28,6 +28,7 @@ from foxglove_schemas_protobuf.TriangleListPrimitive_pb2 import TriangleListPrim
 from google.protobuf.timestamp_pb2 import Timestamp
 
 WORLD = "world"
+AMP_MOTION = "/amp/motion"  # Rerun entity of the /amp/instruction motion numbers
 
 
 def _stamp(t_ns: int) -> Timestamp:
@@ -221,6 +222,41 @@ class EventsKind(JsonKind):
                                            level="INFO"))
 
 
+class AmpInstructionKind(JsonKind):
+    """payload: one executed AMP instruction, logged when it ends (see FIELDS); times in sim s."""
+
+    FIELDS = {"index": "integer", "line": "integer", "source": "string", "motion": "integer",
+              "name": "string", "args": "object", "start": "number", "end": "number",
+              "outcome": "string", "skill": "string", "part": "string", "result": "object",
+              "error": "string"}
+    NUMERIC = ("index", "line", "motion", "start", "end")
+    LEVELS = {"ok": "INFO", "timeout": "WARN", "failed": "ERROR"}
+
+    def __init__(self):
+        props = {k: {"type": t} for k, t in self.FIELDS.items()}
+        props["outcome"]["enum"] = list(self.LEVELS)
+        props["motion"].update(minimum=1, maximum=12)
+        super().__init__("workbench.AmpInstruction", {"type": "object", "properties": props,
+                                                      "required": list(self.FIELDS)})
+
+    def rows(self, payload):
+        """The numbers of the instruction, ``ok`` (1/0) and the numeric fields of its result."""
+        return {**{k: float(payload[k]) for k in self.NUMERIC}, "ok": float(payload["outcome"] == "ok"),
+                **_flatten(payload.get("result") or {}, "result")}
+
+    def to_rerun(self, rec, topic, payload, first):
+        args = " ".join(f"{k}={({True: 'on', False: 'off'}[v] if isinstance(v, bool) else v)}"
+                        for k, v in payload["args"].items() if v is not None)
+        label = "/".join(x for x in (payload["part"], payload["skill"]) if x) or "-"
+        text = (f"#{payload['index']} M{payload['motion']} {payload['name']} {args}".rstrip()
+                + f" [{label}] {payload['outcome']}" + (f": {payload['error']}" if payload["error"] else ""))
+        rec.log(_entity(topic), rr.TextLog(text, level=self.LEVELS.get(payload["outcome"], "WARN")))
+        # the motion sequence as a staircase: each value holds back to the previous instruction's end
+        if first:
+            rec.log(AMP_MOTION, rr.SeriesLines(names=["motion"], interpolation_mode="StepBefore"), static=True)
+        rec.log(AMP_MOTION, rr.Scalars([payload["motion"]]))
+
+
 class LogKind(Kind):
     """payload: {level: DEBUG|INFO|WARNING|ERROR|FATAL, message, name}."""
 
@@ -341,6 +377,9 @@ TOPICS: tuple[TopicSpec, ...] = (
               "intrinsics K and projection P (frame camera/<camera>, OpenCV axes)"),
     TopicSpec("/events", EventsKind(), "on change", "-", "demo_start, phase, demo_end (with outcome)"),
     TopicSpec("/log", LogKind(), "on change", "-", "human-readable log lines"),
+    TopicSpec("/amp/instruction", AmpInstructionKind(), "when an instruction ends", "s (sim time)",
+              "executed AMP instruction: index, line, source, motion, name, args, start, end, outcome, "
+              "skill, part, result, error (Rerun: text log + `/amp/motion` step plot)"),
 )
 
 

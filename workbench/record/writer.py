@@ -171,8 +171,8 @@ class Writer:
     def close_files(self) -> None:
         """Write what is buffered and finalize the files; returns once they are complete."""
         self.flush()
+        self._wait_ready()  # a demo shorter than the writer's start-up: its backlog goes with the close
         self._send(("close",))
-        self._wait_ready()
         while True:
             try:
                 if self._handle(*self.outbox.get(timeout=1.0)) == "closed":

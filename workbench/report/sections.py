@@ -9,6 +9,7 @@ import numpy as np
 from tqdm import tqdm
 
 from ..errors import RecordingError
+from .amp import amp_section
 from .document import Block, Figure, Heading, Para, Table
 from .figures import keyframe_figure, wrench_figure
 from .run import Run
@@ -76,4 +77,4 @@ def demo_details(run: Run, keyframes: int = 6) -> Iterable[Block]:
 
 
 def default_sections(keyframes: int = 6) -> list[Section]:
-    return [header, demos_table, topics_table, partial(demo_details, keyframes=keyframes)]
+    return [header, demos_table, topics_table, amp_section, partial(demo_details, keyframes=keyframes)]

@@ -10,6 +10,7 @@ import numpy as np
 import yaml
 
 from . import document
+from .amp import sweep_blocks as amp_sweep_blocks
 from .build import build_report
 from .document import Heading, Para, Table
 from .run import is_sweep, read_summary
@@ -85,7 +86,7 @@ def sweep_blocks(sweep_dir: Path) -> list:
                Para("Mean ± sample standard deviation over the jobs of each setting (the swept overrides "
                     "other than `seed`) of each job's mean over its demonstrations."),
                Table(["setting", "jobs", "inserted [%]", *[m[0] for m in METRICS]], agg)]
-    return blocks
+    return blocks + amp_sweep_blocks(groups)
 
 
 def build_sweep_report(sweep_dir: Path, out_dir: Path, keyframes: int = 6) -> Path:

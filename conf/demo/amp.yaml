@@ -1,0 +1,7 @@
+# AMP demonstrations (seed 000): scripted teachers write each part's script, the executor runs it.
+# The parts and the teach-pendant positions are the experiment's `amp` node (workbench.config.AmpDemoConfig).
+defaults:
+  - schema
+  - _self_
+
+name: amp

@@ -1,0 +1,87 @@
+"""`workbench evaluate [RUN]`: BLEU of every skill's generated sequences (hmm, viterbi, gmr, lwr),
+leave-one-part-out and the closed loop, into <run>/evaluation.json (every job of a sweep).
+
+The models are <run>/models/ when `workbench learn` fitted them with the same learn settings and
+seed; otherwise they are fitted (and saved there) first."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import hydra
+from hydra.core.hydra_config import HydraConfig
+
+from ..config import register
+from . import CONF_DIR
+
+register()
+EVALUATION = "evaluation.json"
+
+
+def current_models(run_dir: Path, job) -> dict:
+    """models/ if fitted with ``job``'s learn settings and seed, else fitted (and saved) now."""
+    from ..learn.skills import load_models, read_index, settings
+    from .learn import learn_run
+
+    try:
+        index = read_index(run_dir / "models")
+        stale = index.get("learn") != settings(job.learn) or index.get("seed") != int(job.seed)
+        reason = "fitted with other learn settings or seed"
+    except FileNotFoundError:
+        stale, reason = True, "missing"
+    if stale:
+        print(f"  models/ {reason}: fitting them")
+        learn_run(run_dir, job)
+    return load_models(run_dir / "models")
+
+
+def closed_loop(run_dir: Path, job, models: dict) -> dict | None:
+    n_seeds = int(job.evaluate.closed_loop_seeds)
+    if n_seeds <= 0:
+        return None
+    try:
+        from ..amp.closed_loop import run_closed_loop
+    except ModuleNotFoundError as exc:
+        if exc.name != "workbench.amp.closed_loop":
+            raise
+        print(f"  closed loop skipped: workbench.amp.closed_loop does not exist yet "
+              f"(evaluate.closed_loop_seeds={n_seeds})")
+        return None
+    return run_closed_loop(run_dir, job, models, n_seeds)
+
+
+def evaluate_run(run_dir: Path, job) -> Path:
+    from ..amp.segment import run_segments
+    from ..eval.amp import METHODS, evaluate
+
+    segments = run_segments(run_dir)
+    models = current_models(run_dir, job)
+    result = evaluate(segments, job.learn, job.evaluate, int(job.seed), models=models)
+    path = Path(run_dir) / EVALUATION
+    path.write_text(json.dumps(result, indent=1))  # BLEU kept even if the closed loop fails
+    print(f"  {result['bleu']['settings']}")
+    for skill, row in result["bleu"]["table"].items():
+        print(f"  {skill:10s} " + "  ".join(f"{m} {row[m]:.3f}" for m in METHODS))
+    loop = closed_loop(Path(run_dir), job, models)
+    if loop is not None:
+        result["closed_loop"] = loop
+        path.write_text(json.dumps(result, indent=1))
+        print(f"  closed loop: success rate {loop.get('success_rate')}")
+    return path
+
+
+@hydra.main(config_path=CONF_DIR, config_name="stage", version_base="1.3")
+def main(cfg) -> None:
+    from .stage import describe_overrides, job_config, stage_runs
+
+    overrides = list(HydraConfig.get().overrides.task)
+    print(describe_overrides(overrides))
+    for run_dir in stage_runs(cfg):
+        job = job_config(run_dir, cfg, overrides)
+        print(f"evaluate {run_dir} (seed {job.seed}):")
+        print(f"evaluation in {evaluate_run(run_dir, job)}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,58 @@
+"""What `workbench learn` and `workbench evaluate` share: the runs to process and each run's settings.
+
+A run's settings are its recorded ``.hydra/config.yaml`` (merged onto the schema, so runs recorded
+before a setting existed get its default); the command line's explicit ``learn.*`` / ``evaluate.*``
+overrides win over it.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from omegaconf import DictConfig, OmegaConf
+
+from ..config import Config
+from ..errors import ConfigError
+from ..report.run import find_run, is_sweep, read_summary
+from ..report.sweep import job_dirs
+
+STAGE_GROUPS = ("learn", "evaluate")
+
+
+def stage_runs(cfg) -> list[Path]:
+    """The run directory named by ``cfg`` (run / recordings_dir / name), or every job of a sweep."""
+    run_dir = find_run(cfg.run, cfg.recordings_dir, cfg.name)
+    return job_dirs(run_dir) if is_sweep(run_dir) else [run_dir]
+
+
+def stage_overrides(task_overrides: list[str]) -> list[str]:
+    """The keys of the command line's ``learn.*`` / ``evaluate.*`` overrides (``+``/``++`` stripped)."""
+    keys = []
+    for override in task_overrides:
+        key = override.split("=", 1)[0].lstrip("+")
+        if "=" in override and key.split(".", 1)[0] in STAGE_GROUPS:
+            keys.append(key)
+    return keys
+
+
+def job_config(run_dir: Path, cfg, task_overrides: list[str]) -> DictConfig:
+    """The run's recorded config on the schema, with the command line's learn/evaluate overrides
+    (their values as ``cfg``, the composed stage config, holds them) applied; ``seed`` from run.json
+    when the run has no recorded config."""
+    recorded = Path(run_dir) / ".hydra" / "config.yaml"
+    job = OmegaConf.structured(Config)
+    if recorded.is_file():
+        try:
+            job = OmegaConf.merge(job, OmegaConf.load(recorded))
+        except Exception as exc:  # omegaconf's errors name the key, not the file
+            raise ConfigError(str(recorded), f"does not match the config schema: {exc}") from None
+    else:
+        job.seed = int(read_summary(run_dir).get("seed") or 0)
+    for key in stage_overrides(task_overrides):
+        OmegaConf.update(job, key, OmegaConf.select(cfg, key), merge=True)
+    return job
+
+
+def describe_overrides(task_overrides: list[str]) -> str:
+    keys = stage_overrides(task_overrides)
+    return ("command-line overrides: " + ", ".join(keys)) if keys else "no command-line learn/evaluate overrides"
