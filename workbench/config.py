@@ -214,7 +214,7 @@ class AmpTeachConfig:
     approach_speed: float = 30.0  # % for the last moves onto a part
     insert_speed: float = 10.0  # %
     force_band: list[float] = field(default_factory=lambda: [0.2, 6.0])  # N, ForceControlAxis
-    press_depth: float = 0.5  # mm the AEMM presses below the seated position (ends on the force band)
+    press_depth: float = 0.0  # mm the AEMM presses past the seated position
 
 
 @dataclass

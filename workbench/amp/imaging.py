@@ -19,7 +19,8 @@ from ..vision.template import tray_pose as match_tray
 
 TEACH_DISTANCE = 32.0  # mm, the CAM cameras' working distance (the target's bottom, the basal's top)
 MIN_SCORE = 0.6  # tray: gray levels
-MIN_EDGE_SCORE = 0.4  # CAM: outlines, partly hidden by the gripper's fingers
+MIN_EDGE_SCORE = 0.4
+SEARCH_MARGIN_PX = 30.0  # px (~4.5 mm at the working distance): the parts' placement tolerance  # CAM: outlines, partly hidden by the gripper's fingers
 
 
 def _lamp(direction) -> dict[str, Light]:
@@ -32,6 +33,19 @@ def edges(image) -> np.ndarray:
     does not flip with what happens to be behind a part (a palm, a finger, the sky)."""
     gray = cv2.GaussianBlur(to_gray(image), (0, 0), 1.0)
     return cv2.magnitude(cv2.Sobel(gray, cv2.CV_32F, 1, 0), cv2.Sobel(gray, cv2.CV_32F, 0, 1))
+
+
+def _search_region(edge_image: np.ndarray, template: Template, margin_px: float = SEARCH_MARGIN_PX) -> np.ndarray:
+    """The CAM's search region: a disc about the image centre (the assembly axis), a template
+    plus ``margin_px`` wide; edges outside it (the block's outer rim, other parts) are dropped."""
+    h, w = edge_image.shape
+    yy, xx = np.mgrid[:h, :w]
+    radius = max(template.shape) / 2 + margin_px
+    return np.where((xx + 0.5 - w / 2) ** 2 + (yy + 0.5 - h / 2) ** 2 <= radius ** 2, edge_image, 0.0)
+
+
+def _wrap(deg: float, period: float) -> float:
+    return (deg + period / 2) % period - period / 2
 
 
 def _angles(symmetry: float) -> tuple[float, float]:
@@ -89,10 +103,14 @@ def pose_error(executor) -> dict:
     upper, lower = executor._camera("upper"), executor._camera("lower")
     target, basal = cell.parts[executor.target_part], cell.parts[executor.basal_part]
     bottom = target.pose()[0][2] - target.spec.extra["bottom_offset"]
-    found = match_pose_error(edges(upper.render(cell.lights)), edges(lower.render(cell.lights)), vision.templates["upper"],
-                             vision.templates["lower"], plane_homography(lower.K, lower.world_to_cam, basal.top),
+    up, low = vision.templates["upper"], vision.templates["lower"]
+    found = match_pose_error(_search_region(edges(upper.render(cell.lights)), up),
+                             _search_region(edges(lower.render(cell.lights)), low), up, low,
+                             plane_homography(lower.K, lower.world_to_cam, basal.top),
                              plane_homography(upper.K, upper.world_to_cam, bottom),
                              angles=_angles(executor.symmetry), min_score=MIN_EDGE_SCORE)
+    if found is not None:  # a symmetric part's yaw is only known modulo its symmetry
+        found["dyaw_deg"] = _wrap(found["dyaw_deg"], executor.symmetry)
     return _result(executor, "error", found, "the target and the basal part in the CAM images")
 
 
