@@ -37,17 +37,19 @@ def compose_config(overrides: list[str]):
 def bare_loop(cfg) -> tuple[int, float, dict[str, int]]:
     """Run cfg.demos demos with rendering but no recording; (steps, wall s, frames per camera)."""
     from workbench.cell import Cell
-    from workbench.demo import DemoFailed, PickAndInsert
+    from workbench.demo import DemoFailed, demonstrator
     from workbench.record.recorder import _period
 
     seed = int(cfg.seed)
     steps, frames, wall = 0, {}, 0.0
+    scratch = Path(tempfile.mkdtemp(prefix="bare-loop-"))  # where an AMP teacher writes its scripts
     for demo in range(int(cfg.demos)):
         # the same seeds as record_demo, so both loops run the same demonstrations
         t0 = time.perf_counter()
-        cell = Cell(cfg.physics, cfg.cell, seed=int(np.random.default_rng([seed, demo]).integers(2**31)))
+        cell_cfg, make_teacher = demonstrator(cfg, demo)
+        cell = Cell(cfg.physics, cell_cfg, seed=int(np.random.default_rng([seed, demo]).integers(2**31)))
         try:
-            teacher = PickAndInsert(cell, cfg.demo, np.random.default_rng([seed, demo, 1]))
+            teacher = make_teacher(cell, np.random.default_rng([seed, demo, 1]), scratch / f"demo_{demo:03d}")
             every = {n: _period(c.cfg.rate, cell.dt, f"cell.cameras.{n}.rate") for n, c in cell.cameras.items()}
             for name in every:
                 frames.setdefault(name, 0)
@@ -65,7 +67,7 @@ def bare_loop(cfg) -> tuple[int, float, dict[str, int]]:
 
             render_due()  # step 0, as the recorder samples before the first tick
             try:
-                teacher.run(tick, lambda name: None)
+                teacher.run(tick, lambda name: None, lambda topic, payload: None)
             except DemoFailed:
                 pass
             steps += cell.step_count

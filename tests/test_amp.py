@@ -158,7 +158,8 @@ def test_malformed_directives_name_line_column_and_what_was_expected(line, col, 
 
 
 # text made of script-like words, so directives and instructions (good and bad) are common
-WORDS = st.sampled_from(["@part", "@skill", "@", "@parts", "grasp", "insert2", "-", "gear", "3x", "RobotMove",
+WORDS = st.sampled_from(["@part", "@skill", "@point", "vision", "world", "@", "@parts", "grasp", "insert2", "-",
+                         "gear", "3x", "RobotMove",
                          "home", "IO", "fixture", "on", "AxisMove", "5", "1.5", "speed=2", "#", " ", "\t", "\n"])
 
 
@@ -194,3 +195,30 @@ def test_executed_instruction_message_has_the_topic_fields():
                               "result.x_m": 0.01}
     with pytest.raises(ValueError, match="outcome: got 'done', expected one of ok, failed, timeout"):
         ins.message(0, "x", 0, 1, outcome="done")
+
+
+def test_points_are_defined_once_with_a_frame():
+    script = parse("@point tray_above -260 0 120\n@point grip 0 0 33 15 vision\nRobotMove grip speed=30\n")
+    assert script.points["tray_above"].xyz == (-260.0, 0.0, 120.0) and script.points["tray_above"].frame == "world"
+    assert script.points["grip"].yaw == 15.0 and script.points["grip"].frame == "vision"
+    assert parse(script.text()).points == script.points
+
+
+@pytest.mark.parametrize("line, col, expected", [
+    ("@point", 8, "point name: a name"),
+    ("@point 1x 1 2 3", 8, "point name: a name"),
+    ("@point a 1 2", 14, "z: a number"),
+    ("@point a 1 2 x", 14, "z: a number"),
+    ("@point a 1 2 3 4 5", 18, "world, vision or end of line"),
+    ("@point a 1 2 3 vision 4", 23, "end of line"),
+])
+def test_malformed_points_name_line_column_and_what_was_expected(line, col, expected):
+    with pytest.raises(ScriptError) as err:
+        parse(line, source="p.amp")
+    assert (err.value.line, err.value.col) == (1, col) and err.value.expected.startswith(expected), str(err.value)
+
+
+def test_a_point_defined_twice_is_an_error():
+    with pytest.raises(ScriptError) as err:
+        parse("@point a 1 2 3\n@point a 3 4 5\n", source="p.amp")
+    assert str(err.value) == "p.amp:2:8: expected a new point name ('a' is defined on line 1)"

@@ -183,12 +183,16 @@ class AmpPartConfig:
     """One of seed 000's parts: its skills, the target part's shape and its basal part's fit."""
 
     skills: list[str] = MISSING  # in order, from SKILLS
+    # peg: the target part is a peg going into the basal part's hole; ring: the target part is a
+    # ring (a gear-piece) going down over the basal part, a shaft
+    fit: str = "peg"
     shape: str = "cylinder"  # cylinder | box (square section: 90° symmetric, a square hole)
-    radius: float = 4.0  # mm (half width for a box)
-    length: float = 32.0  # mm
-    clearance: float = 0.1  # mm, diametral, of the basal part's hole
+    radius: float = 4.0  # mm, of the peg or the shaft (half width for a box)
+    length: float = 32.0  # mm, height of the target part (the peg's length, the ring's height)
+    clearance: float = 0.1  # mm, diametral, of the fit
     chamfer: float = 0.4  # mm x 45° at the hole's entry
-    depth: float = 12.0  # mm, of the hole
+    depth: float = 12.0  # mm of engagement: the hole's depth, or the shaft's length
+    wall: float = 4.0  # mm, a ring's wall
     placement_error: float = 0.3  # mm: the basal part lies within ± this of the MAM's centre
     placement_yaw_error: float = 0.0  # deg, likewise (box parts)
     color: list[float] = field(default_factory=lambda: [0.85, 0.7, 0.3, 1.0])
@@ -255,6 +259,7 @@ class EvaluateConfig:
     smoothing: str = "exp"  # none | floor | add-k | exp (sacrebleu)
     leave_one_part_out: bool = True
     closed_loop_seeds: int = 10  # gear-piece onto gear-shaft runs with the generated sequences
+    closed_loop_part: str = "gear"  # the new part (of amp.parts, not in amp.order) they assemble
 
 
 @dataclass

@@ -14,6 +14,7 @@ amp:
   # insert2}; 5 {grasp, insert2}; 9,10 {grasp, insert1}; 11,12,13 {grasp, alignment, insert1}.
   # Our drawings: fits that need the alignment have a placement error larger than their
   # clearance; insert2 parts are tight fits pressed home; 9 and 10 have generous chamfers.
+  order: [part01, part02, part03, part04, part05, part06, part07, part08, part09, part10, part11, part12, part13]
   parts:
     part01: {skills: [grasp, handover, alignment, insert1], radius: 3.0, length: 32.0, clearance: 0.06}
     part02: {skills: [grasp, handover, alignment, insert1], radius: 3.5, length: 34.0, clearance: 0.08,
@@ -40,3 +41,7 @@ amp:
              placement_yaw_error: 2.0, color: [0.65, 0.55, 0.85, 1.0]}
     part13: {skills: [grasp, alignment, insert1], shape: box, radius: 4.5, length: 34.0, clearance: 0.12,
              placement_yaw_error: 2.0, color: [0.85, 0.8, 0.3, 1.0]}
+    # section VI.C: the new part for the closed loop (`workbench evaluate`), not demonstrated: a
+    # gear-piece (a ring) down over a gear-shaft clamped on the MAM, 10 µm diametral clearance
+    gear: {skills: [grasp, handover, alignment, insert2], fit: ring, radius: 3.5, length: 20.0, wall: 4.0,
+           clearance: 0.01, chamfer: 0.5, depth: 16.0, color: [0.75, 0.75, 0.2, 1.0]}

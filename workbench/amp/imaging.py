@@ -17,7 +17,6 @@ from ..config import LightConfig
 from ..vision.template import Template, plane_homography, pose_error as match_pose_error, to_gray
 from ..vision.template import tray_pose as match_tray
 
-TEACH_DISTANCE = 32.0  # mm, the CAM cameras' working distance (the target's bottom, the basal's top)
 MIN_SCORE = 0.6  # tray: gray levels
 MIN_EDGE_SCORE = 0.4
 SEARCH_MARGIN_PX = 30.0  # px (~4.5 mm at the working distance): the parts' placement tolerance  # CAM: outlines, partly hidden by the gripper's fingers
@@ -52,39 +51,43 @@ def _angles(symmetry: float) -> tuple[float, float]:
     return (0.0, 0.0) if symmetry >= 360 else (-symmetry / 2, symmetry / 2 - 1.0)
 
 
-def _template(cam, part, image, world_to_cam, face_z: float, name: str, radii: float = 3.2) -> Template:
-    """A square crop of ``radii`` part radii around the part's axis on its imaged face."""
+def _template(cam, part, image, world_to_cam, face_z: float, name: str, radii: float = 3.2,
+              size_radius: float | None = None) -> Template:
+    """A square crop of ``radii`` times ``size_radius`` (default: the part's radius; a hole's is its
+    bore) around the part's axis on its imaged face."""
     xyz = (world_to_cam @ np.r_[part.pose()[0][:2], face_z, 1.0])[:3]
     uv = (cam.K @ xyz)[:2] / xyz[2]
-    radius_px = abs(cam.K[1, 1]) * part.spec.extra["radius"] / xyz[2]
+    radius_px = abs(cam.K[1, 1]) * (size_radius or part.spec.extra["radius"]) / xyz[2]
     h, w = image.shape[:2]
     inside = min(uv[0], uv[1], w - uv[0], h - uv[1])  # the crop must stay in the image
     size = int(min(radii * radius_px, 2 * inside - 2))
     return Template.cut(image, uv, size, name=name)
 
 
-def teach(executor, target: str, basal: str) -> None:
-    """Teach the tray, target and basal templates with the parts at their nominal poses."""
+def teach(executor, target: str, basal: str, measure_z: float) -> None:
+    """Teach the tray, target and basal templates with the parts at their nominal poses; the CAM
+    ones at the CAM's working distances (the target's bottom at ``measure_z`` mm)."""
     cell, vision = executor.cell, executor.vision
-    amp = cell.cfg.amp
     part, base = cell.parts[target], cell.parts[basal]
     tray = executor._camera("tray")
-    image = tray.render(cell.lights)
-    vision.templates["tray"] = _template(tray, part, image, tray.world_to_cam, part.top, f"{target}@tray")
+    vision.templates["tray"] = _template(tray, part, tray.render(cell.lights), tray.world_to_cam, part.top,
+                                         f"{target}@tray", size_radius=part.spec.extra["outer_radius"])
     vision.tray_yaw = part.yaw()
-    # the CAM cameras, away from their mount: below the target in free space, above the basal part
-    upper, lower = (cell.cameras[amp.cameras[r]] for r in ("upper", "lower"))
+    upper, lower = executor._camera("upper"), executor._camera("lower")
+    mount_z = upper.mount_pose()[0][2] if upper.mount_pose else 0.0
+    # the target, from below, in free space out of every other body's way
     pos, orn = part.pose()
-    aloft = np.array([0.0, -1500.0, 500.0])  # out of every other body's way
+    aloft = np.array([0.0, -1500.0, 500.0])
     p.resetBasePositionAndOrientation(part.body, aloft, orn, physicsClientId=cell.client)
     bottom = aloft[2] - part.spec.extra["bottom_offset"]
-    image, w2c = upper.render_from(aloft - [0, 0, part.spec.extra["bottom_offset"] + TEACH_DISTANCE + 3.0],
-                                   np.eye(3), _lamp([0.2, 0.3, -1.0]))
-    vision.templates["upper"] = _template(upper, part, edges(image), w2c, bottom, f"{target}@upper", radii=2.6)
+    origin = np.r_[aloft[:2], bottom - (measure_z - mount_z)]
+    image, w2c = upper.render_from(origin, np.eye(3), _lamp([0.2, 0.3, -1.0]))
+    vision.templates["upper"] = _template(upper, part, edges(image), w2c, bottom, f"{target}@upper", radii=2.6,
+                                          size_radius=part.spec.extra["outer_radius"])
     p.resetBasePositionAndOrientation(part.body, pos, orn, physicsClientId=cell.client)
+    # the basal part, from above, where the CAM will see it
     top = base.top
-    image, w2c = lower.render_from(np.r_[base.pose()[0][:2], top + TEACH_DISTANCE + 3.0], np.eye(3),
-                                   _lamp([0.2, 0.3, 1.0]))
+    image, w2c = lower.render_from(np.r_[base.pose()[0][:2], mount_z], np.eye(3), _lamp([0.2, 0.3, 1.0]))
     vision.templates["lower"] = _template(lower, base, edges(image), w2c, top, f"{basal}@lower")
     vision.basal_yaw = base.yaw()
 

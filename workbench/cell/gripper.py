@@ -38,8 +38,11 @@ class Gripper:
             self._constraint, self.grasped, self._hold = None, None, None
 
     def _collide(self, body: int, enable: bool) -> None:
+        """Collisions between the palm and fingers and every link of a part (compounds have many)."""
+        c = self.m.client
         for link in [self.m.palm_link, *self.m.finger_links]:
-            p.setCollisionFilterPair(self.m.body, body, link, -1, int(enable), physicsClientId=self.m.client)
+            for part_link in range(-1, p.getNumJoints(body, physicsClientId=c)):
+                p.setCollisionFilterPair(self.m.body, body, link, part_link, int(enable), physicsClientId=c)
 
     @property
     def done(self) -> bool:

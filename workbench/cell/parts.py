@@ -44,6 +44,7 @@ class HoleConfig(PartConfig):
     depth: float = 20.0  # mm, through the block down to the table
     wall: float = 10.0  # mm, wall thickness
     chamfer: float = 0.5  # mm x 45° at the entry (0 = sharp edge)
+    chamfer_bottom: float = 0.0  # mm x 45° at the bottom: the entry of a ring pushed down over a peg
     segments: int = 24  # flat wall faces around the hole (4 = square hole)
     mass: float = 0.0  # kg; 0 = fixed where it is placed (a block), > 0 = a loose part
     color: list[float] = field(default_factory=lambda: [0.35, 0.45, 0.6, 1.0])
@@ -59,7 +60,8 @@ class BlockConfig(PartConfig):
 def block(name: str, cfg: BlockConfig) -> BodySpec:
     shape = Shape("box", tuple(s / 2 for s in cfg.size), color=tuple(cfg.color))
     return BodySpec(name, (shape,), mass=cfg.mass, friction=cfg.friction,
-                    extra={"bottom_offset": cfg.size[2] / 2, "height": cfg.size[2], "radius": cfg.size[0] / 2})
+                    extra={"bottom_offset": cfg.size[2] / 2, "height": cfg.size[2], "radius": cfg.size[0] / 2,
+                           "outer_radius": max(cfg.size[:2]) / 2})
 
 
 def peg(name: str, cfg: PegConfig) -> BodySpec:
@@ -72,24 +74,26 @@ def peg(name: str, cfg: PegConfig) -> BodySpec:
         raise ConfigError(f"cell.parts.{name}.shape", f"got {cfg.shape!r}, expected cylinder or box")
     return BodySpec(name, (shape,), mass=cfg.mass, friction=cfg.friction,
                     extra={"bottom_offset": cfg.length / 2, "height": cfg.length,
-                           "radius": cfg.radius})
+                           "radius": cfg.radius, "outer_radius": cfg.radius})
 
 
 def hole(name: str, cfg: HoleConfig) -> BodySpec:
     """A block with a polygonal through-hole: one convex wall segment per hole face.
 
     Each face is flat at distance R = radius + clearance/2 from the axis (the polygon's corners lie
-    further out, so the clearance is never smaller than stated), with a 45° chamfer at the entry.
+    further out, so the clearance is never smaller than stated), with a 45° chamfer at the entry
+    (and one at the bottom for a ring that goes down over a peg).
     """
     if cfg.segments < 3:
         raise ConfigError(f"cell.parts.{name}.segments", f"got {cfg.segments}, expected >= 3")
-    if not 0 <= cfg.chamfer < min(cfg.wall, cfg.depth):
-        raise ConfigError(f"cell.parts.{name}.chamfer",
-                          f"got {cfg.chamfer}, expected 0 <= chamfer < wall and depth")
+    for key in ("chamfer", "chamfer_bottom"):
+        if not 0 <= getattr(cfg, key) < min(cfg.wall, cfg.depth / 2):
+            raise ConfigError(f"cell.parts.{name}.{key}",
+                              f"got {getattr(cfg, key)}, expected 0 <= {key} < wall and depth / 2")
     inner = cfg.radius + cfg.clearance / 2 + HULL_MARGIN
     outer = inner + cfg.wall
     half = math.pi / cfg.segments
-    h, c = cfg.depth, cfg.chamfer
+    h, c, cb = cfg.depth, cfg.chamfer, cfg.chamfer_bottom
 
     def corners(flat: float, z: float, centre: float) -> list[tuple[float, float, float]]:
         r = flat / math.cos(half)
@@ -98,11 +102,13 @@ def hole(name: str, cfg: HoleConfig) -> BodySpec:
     shapes = []
     for k in range(cfg.segments):
         theta = 2 * math.pi * k / cfg.segments
-        pts = (corners(inner, 0.0, theta) + corners(outer, 0.0, theta) + corners(outer, h, theta)
+        pts = (corners(inner + cb, 0.0, theta) + (corners(inner, cb, theta) if cb > 0 else [])
+               + corners(outer, 0.0, theta) + corners(outer, h, theta)
                + corners(inner + c, h, theta) + (corners(inner, h - c, theta) if c > 0 else []))
         shapes.append(Shape("convex", vertices=tuple(pts), color=tuple(cfg.color)))
     return BodySpec(name, tuple(shapes), mass=cfg.mass, friction=cfg.friction,
-                    extra={"bottom_offset": 0.0, "height": h, "radius": inner - HULL_MARGIN})
+                    extra={"bottom_offset": 0.0, "height": h, "radius": inner - HULL_MARGIN,
+                           "outer_radius": outer - HULL_MARGIN})
 
 
 CATALOG: dict[str, tuple[type, Callable]] = {"peg": (PegConfig, peg), "hole": (HoleConfig, hole),

@@ -1,8 +1,9 @@
 """One AMP demonstration: a part's teacher writes its script, the executor runs it on the cell.
 
-Demo i assembles part ``amp.order[i % n]``: the cell's ``target`` and ``basal`` parts take that
-part's drawing, the target lies in the tray at a seeded pose, the basal part on the MAM within
-its placement error. Templates are taught with both at their nominal poses, before the clock
+Demo i assembles part ``amp.order[i % n]`` (or, with ``demo.script``, the part the script's
+``@part`` names): the cell's ``target`` and ``basal`` parts take that part's drawing, the target
+lies in the tray at a seeded pose, the basal part on the MAM within its placement error (a part
+not in ``amp.parts`` stays at the cell's nominal poses). Templates are taught with both at their nominal poses, before the clock
 starts. The script is saved beside the recording (``scripts/demo_NNN.amp``).
 """
 
@@ -59,10 +60,10 @@ class AmpDemo:
         self.symmetry = 90.0 if shape == "box" else 360.0
         self.executor = Executor(cell, tick=None, timeout=cfg.amp.timeout, symmetry=self.symmetry)
         self.executor.target_part, self.executor.basal_part = "target", "basal"
-        imaging.teach(self.executor, "target", "basal")
+        imaging.teach(self.executor, "target", "basal", cfg.amp.teach.measure_z)
         amp = cfg.amp
         xy, yaw, err, err_yaw = np.zeros(2), 0.0, np.zeros(2), 0.0
-        if self.part is not None and not cfg.demo.script:
+        if self.part is not None:  # a part of amp.parts: its seeded tray pose and placement error
             xy = rng.uniform(-amp.tray_jitter_xy, amp.tray_jitter_xy, 2)
             yaw = rng.uniform(-amp.tray_jitter_yaw, amp.tray_jitter_yaw) if self.symmetry < 360 else 0.0
             err = rng.uniform(-self.part.placement_error, self.part.placement_error, 2)

@@ -21,12 +21,27 @@ def _fmt(v: float) -> str:
     return f"{v:.4f}".rstrip("0").rstrip(".")
 
 
+FITS = ("peg", "ring")
+
+
 def reshape_cell(cell_cfg, part_cfg) -> None:
-    """Give the cell's ``target`` and ``basal`` parts this part's drawing (in place)."""
-    target, basal = cell_cfg.parts["target"], cell_cfg.parts["basal"]
-    target.update(shape=part_cfg.shape, radius=part_cfg.radius, length=part_cfg.length, color=list(part_cfg.color))
-    basal.update(radius=part_cfg.radius, clearance=part_cfg.clearance, chamfer=part_cfg.chamfer,
-                 depth=part_cfg.depth, segments=4 if part_cfg.shape == "box" else basal.get("segments", 24))
+    """Give the cell's ``target`` (in the tray) and ``basal`` (on the MAM) parts this part's
+    drawing (in place): a peg and a block with its hole, or a ring and a shaft."""
+    parts = cell_cfg.parts
+    keep = lambda name: {k: parts[name][k] for k in ("support", "position", "yaw") if k in parts[name]}  # noqa: E731
+    peg = dict(kind="peg", shape=part_cfg.shape, radius=part_cfg.radius)
+    hole = dict(kind="hole", radius=part_cfg.radius, clearance=part_cfg.clearance,
+                segments=4 if part_cfg.shape == "box" else 24)
+    if part_cfg.fit == "peg":
+        target = peg | dict(length=part_cfg.length, mass=0.01, color=list(part_cfg.color))
+        basal = hole | dict(depth=part_cfg.depth, wall=6.0, chamfer=part_cfg.chamfer, mass=0.05)
+    elif part_cfg.fit == "ring":
+        target = hole | dict(depth=part_cfg.length, wall=part_cfg.wall, chamfer=0.0, chamfer_bottom=part_cfg.chamfer,
+                             mass=0.01, color=list(part_cfg.color))
+        basal = peg | dict(length=part_cfg.depth, mass=0.05, color=[0.55, 0.57, 0.6, 1.0])
+    else:
+        raise ConfigError("amp.parts.<part>.fit", f"got {part_cfg.fit!r}, expected one of {', '.join(FITS)}")
+    parts["target"], parts["basal"] = target | keep("target"), basal | keep("basal")
 
 
 class AmpTeacher:

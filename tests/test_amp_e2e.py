@@ -1,0 +1,96 @@
+"""Seed 000 end to end at a small size, through the real command line: record AMP demonstrations
+of two parts, learn, evaluate (with one closed-loop run), report; and `workbench run-script`."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+from pathlib import Path
+
+import pytest
+
+from workbench.amp import parse_file
+from workbench.amp.segment import run_segments
+from workbench.record import Recording
+
+ROOT = Path(__file__).resolve().parents[1]
+WORKBENCH = str(ROOT / ".venv" / "bin" / "workbench")
+
+
+def _run(*args: str, cwd: Path) -> subprocess.CompletedProcess:
+    out = subprocess.run([WORKBENCH, *args], cwd=cwd, capture_output=True, text=True, timeout=900)
+    assert out.returncode == 0, out.stderr[-3000:]
+    return out
+
+
+@pytest.fixture(scope="module")
+def amp_run(tmp_path_factory) -> Path:
+    """Parts 9 and 10 (grasp, insert1: the shortest scripts), seed 3."""
+    work = tmp_path_factory.mktemp("amp")
+    _run("record", "experiment=amp_hmm", "demos=2", "amp.order=[part09,part10]", "seed=3", "out_dir=rec", cwd=work)
+    (run,) = list((work / "rec" / "amp_hmm").iterdir())
+    return run
+
+
+def test_demonstrations_are_recorded_with_their_scripts(amp_run):
+    summary = json.loads((amp_run / "run.json").read_text())
+    assert [d["part"] for d in summary["demos"]] == ["part09", "part10"]
+    assert all(d["outcome"] == "success" and d["completed"] for d in summary["demos"]), summary
+    for d in summary["demos"]:
+        assert d["depth_m"] > 0.9 * 12e-3 and d["lateral_error_m"] < 0.3e-3
+    # the learners' data come from the recording, and they are exactly what the scripts said
+    segments = run_segments(amp_run)
+    assert [(s.part, s.skill) for s in segments] == [("part09", "grasp"), ("part09", "insert1"),
+                                                      ("part10", "grasp"), ("part10", "insert1")]
+    for demo, part in enumerate(("part09", "part10")):
+        script = parse_file(amp_run / "scripts" / f"demo_{demo:03d}.amp")
+        for skill in ("grasp", "insert1"):
+            recorded = next(s for s in segments if s.part == part and s.skill == skill)
+            assert list(recorded.motions) == [i.motion for i in script if i.skill == skill]
+    with Recording.open(amp_run / "demo_000.mcap") as rec:
+        assert {"/amp/instruction", "/camera/tray/image", "/camera/cam_upper/image", "/wrench/mam"} <= set(rec.topics)
+
+
+def test_learn_evaluate_report(amp_run, tmp_path):
+    _run("learn", f"run={amp_run}", cwd=tmp_path)
+    for skill in ("grasp", "insert1"):
+        for method in ("hmm", "gmr", "lwr"):
+            assert json.loads((amp_run / "models" / skill / f"{method}.json").read_text())["format"]
+    _run("evaluate", f"run={amp_run}", "evaluate.closed_loop_part=part09", "evaluate.closed_loop_seeds=1", cwd=tmp_path)
+    evaluation = json.loads((amp_run / "evaluation.json").read_text())
+    table = evaluation["bleu"]["table"]
+    assert set(table) == {"grasp", "insert1"} and all(set(row) == {"hmm", "viterbi", "gmr", "lwr"}
+                                                     for row in table.values())
+    assert all(0.0 <= v <= 1.0 for row in table.values() for v in row.values())
+    loop = evaluation["closed_loop"]
+    assert loop["part"] == "part09" and len(loop["runs"]) == 1
+    run = loop["runs"][0]
+    with Recording.open(run["mcap"]) as rec:  # the closed-loop run is a recording like any other
+        executed = [m.payload["motion"] for m in rec.messages("/amp/instruction")]
+    bound = parse_file(loop["script"])
+    assert executed == bound.motions[: len(executed)]
+    assert run["success"] == (run["outcome"] == "success")
+    _run("report", f"run={amp_run}", "out_dir=reports", cwd=tmp_path)
+    page = (tmp_path / "reports" / "amp_hmm" / "index.md").read_text()
+    for text in ("BLEU", "leave-one-part-out", "Closed loop", "sacrebleu"):
+        assert text.lower() in page.lower(), text
+
+
+def test_run_script_executes_a_script_file(tmp_path):
+    _run("run-script", str(ROOT / "examples" / "modular_peg.amp"), "cell=modular", "out_dir=rec", cwd=tmp_path)
+    (run,) = list((tmp_path / "rec" / "run_script").iterdir())
+    (demo,) = json.loads((run / "run.json").read_text())["demos"]
+    assert demo["outcome"] == "success" and demo["completed"], demo
+    with Recording.open(demo["mcap"]) as rec:
+        motions = [m.payload["motion"] for m in rec.messages("/amp/instruction")]
+    assert motions == parse_file(ROOT / "examples" / "modular_peg.amp").motions
+
+
+def test_a_malformed_script_is_refused_before_anything_runs(tmp_path):
+    bad = tmp_path / "bad.amp"
+    bad.write_text("RobotMove home\nAxisMove 9 1.0\nIO gripper on\n")
+    out = subprocess.run([WORKBENCH, "run-script", str(bad), "cell=modular", "out_dir=rec"], cwd=tmp_path,
+                         capture_output=True, text=True, timeout=300)
+    assert out.returncode != 0
+    assert f"{bad}:2:10: expected axis: an axis number" in out.stderr
+    assert f"{bad}:3:4: expected device: one of" in out.stderr
