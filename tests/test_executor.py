@@ -358,6 +358,7 @@ def test_io_screwdriver_switches_its_output(shared):
 def test_light_source_lights_its_own_cam_camera_only(shared, cfg):
     cell, ex = shared
     _teleport(cell.manipulators["cam"], y=cfg.amp.teach.cam_in, x=0.0)  # on the assembly axis
+    _teleport(cell.manipulators["aemm"], z=_aemm_axis(cell, cfg.amp.teach.aemm_ready_z))  # out of the way
     upper, lower, tray = ex._camera("upper"), ex._camera("lower"), ex._camera("tray")
     tray_image = tray.render(cell.lights)
     try:
@@ -397,8 +398,9 @@ def test_tray_pose_finds_the_part_where_the_simulator_has_it(fresh, demo, xy, ya
     target = _in_tray(cell, xy, yaw)
     found = _ok(ex, "ImageProcessing tray_pose")[0]["result"]
     (x, y, _), _ = target.pose()
-    assert math.hypot(found["x_mm"] - x, found["y_mm"] - y) < 0.3  # measured: <= 0.06 cylinder, 0.24 box
-    if ex.symmetry < 360:  # a box: its yaw too, modulo its symmetry (measured: up to 1.9 deg)
+    # measured over 12 random tray poses each: <= 0.14 mm (cylinder), <= 0.24 mm and 1.9 deg (box)
+    assert math.hypot(found["x_mm"] - x, found["y_mm"] - y) < 0.3
+    if ex.symmetry < 360:  # a box: its yaw too, modulo its symmetry
         assert abs(_wrap(found["yaw_deg"] - target.yaw(), ex.symmetry)) < 2.5
     assert ex.vision.part["x_mm"] == pytest.approx(found["x_mm"], abs=1e-4)
 
@@ -460,15 +462,17 @@ def test_pose_error_measures_the_offset_and_adjust_with_result_removes_it(fresh,
     true = _offset(cell, ex.symmetry)
     error = _ok(ex, f"LightSource upper {teach.light}\nLightSource lower {teach.light}\n"
                     "ImageProcessing pose_error")[-1]["result"]
-    # measured: within 0.02 mm (cylinder), 0.04 mm (box); the basal offset reads 2-5 % short
+    # measured over 6 demo-like placements each: <= 0.02 mm (cylinder), <= 0.04 mm (box); the
+    # basal part's offset reads 2-5 % short, the target's true; a box's yaw within 1 deg reads ~0
     assert math.hypot(error["dx_mm"] - true[0], error["dy_mm"] - true[1]) < 0.05
     if ex.symmetry < 360:
         assert error["dyaw_deg"] == pytest.approx(true[2], abs=0.5)
-    held = np.array(target.pose()[0][:2])
-    moved = _ok(ex, "AdjustWithResult")[0]["result"]["moved"]
-    assert moved["1"] == pytest.approx(-error["dx_mm"], abs=0.01) and moved["2"] == pytest.approx(-error["dy_mm"], abs=0.01)
+    held, axes = np.array(target.pose()[0][:2]), _targets(ex)
+    moved = _ok(ex, "AdjustWithResult")[0]["result"]["moved"]  # the MAM axes' new positions
+    assert [moved[k] for k in "123"] == pytest.approx(
+        [axes[1] - error["dx_mm"], axes[2] - error["dy_mm"], axes[3] - error["dyaw_deg"]], abs=1e-4)
     after = _offset(cell, ex.symmetry)
-    assert math.hypot(*after[:2]) < 0.04  # measured: up to 0.035 mm after one adjustment
+    assert math.hypot(*after[:2]) < 0.04  # measured: <= 0.035 mm after one adjustment
     if ex.symmetry < 360:
         assert abs(after[2]) < 0.5
     assert np.array(target.pose()[0][:2]) == pytest.approx(held, abs=0.005)  # the MAM moved, not the target
@@ -545,17 +549,15 @@ def test_force_control_axis_blocked_fails_on_the_obstacle(blocked):
     assert record["outcome"] == "failed"
     assert "stopped short of" in record["error"] and "force band [0.2, 6.0] N" in record["error"]
     assert blocked["bottom"] > blocked["basal_top"] - 0.05  # stopped on top: not pushed through
-    assert blocked["basal_moved"] < 0.05  # the clamped basal part was not shoved (measured 0.019 mm: the MAM servos give)
+    assert blocked["basal_moved"] < 0.05  # the clamped basal part not shoved (measured 0.019 mm: the MAM servos give)
 
 
-@pytest.mark.xfail(strict=True, reason="executor bug: against a stiff obstacle ForceControlAxis bounces "
-                   "(bang-bang at force_max, filter lag, impact at full speed): peaks at 12.8 N for a 6 N band")
 def test_force_control_axis_blocked_keeps_the_force_near_force_max(blocked):
+    """The gain runs continuously through force_max (measured peak 6.2 N for a 6 N band)."""
     assert max(blocked["log"]) <= 1.5 * blocked["fmax"]
 
 
-@pytest.mark.xfail(strict=True, reason="executor bug: the bouncing never counts as a stall, so a blocked "
-                   "ForceControlAxis fails only at the instruction timeout (30 s in the demos)")
 def test_force_control_axis_blocked_gives_up_about_a_second_after_it_stalls(blocked):
+    """Steps in which the reference does not get further count as stalled (fails at ~1.2 s)."""
     record = blocked["record"]
     assert record["end"] - record["start"] < 1.6  # the stall rule: no progress for 1 s (timeout here 2 s)

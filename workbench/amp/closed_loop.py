@@ -20,10 +20,11 @@ from collections import defaultdict
 from pathlib import Path
 
 import numpy as np
-from omegaconf import OmegaConf, open_dict
+from omegaconf import OmegaConf
 from tqdm import tqdm
 
 from ..cell import Cell
+from ..config import Config
 from ..demo.amp_demo import AmpDemo
 from ..demo.amp_teacher import AmpTeacher
 from ..errors import ConfigError
@@ -57,10 +58,9 @@ def bind(motions: list[int], taught: dict[int, list[Instruction]]) -> tuple[list
 
 def loop_config(cfg, script: str = ""):
     """The run's config for closed-loop recordings: the new part alone, from ``script``."""
-    cfg = OmegaConf.create(OmegaConf.to_container(cfg, resolve=True))
-    with open_dict(cfg):
-        cfg.demo.name, cfg.demo.script = "amp", script
-        cfg.amp.order = [cfg.evaluate.closed_loop_part]
+    cfg = OmegaConf.merge(OmegaConf.structured(Config), OmegaConf.to_container(cfg, resolve=True))
+    cfg.demo.name, cfg.demo.script = "amp", script
+    cfg.amp.order = [cfg.evaluate.closed_loop_part]
     return cfg
 
 

@@ -220,25 +220,25 @@ class Executor:
         tare = sensor.filtered[2]
         goal = servo.quantize(position * servo.scale)
         rate = servo.vmax * (speed or 10.0) / 100.0 * self.cell.dt
-        ref, peak, stalled = servo.target, 0.0, 0
+        ref, peak = servo.target, 0.0
+        best, stalled = ref, 0  # the furthest reference so far, steps since it last advanced
         direction = math.copysign(1.0, goal - ref) if goal != ref else 0.0
         for _ in range(int(round(self.timeout / self.cell.dt))):
             force = abs(sensor.filtered[2] - tare) * 1e-3  # mN -> N
             peak = max(peak, force)
-            if force > force_max:
-                gain = -1.0
-            elif force < force_min:
-                gain = 1.0
-            else:
-                gain = (force_max - force) / max(force_max - force_min, 1e-9)
+            # full speed below the band, slowing through it, backing off above it (continuously)
+            gain = 1.0 if force < force_min else max(-1.0, (force_max - force) / max(force_max - force_min, 1e-9))
             new = ref + direction * gain * rate
             new = min(new, goal) if direction > 0 else max(new, goal)
-            stalled = stalled + 1 if abs(new - ref) < 1e-3 * rate else 0
+            if direction * (new - best) > servo.resolution:
+                best, stalled = new, 0
+            else:
+                stalled += 1
             ref = new
             servo.move_to(ref, speed=servo.vmax)
             self.tick()
             if abs(ref - goal) < servo.resolution and servo.done:
-                return {"peak_force_n": round(peak, 4), "final_force_n": round(force, 4)}
+                return {"peak_force_n": round(float(peak), 4), "final_force_n": round(float(force), 4)}
             if stalled * self.cell.dt > 1.0:
                 break
         raise InstructionFailed(f"ForceControlAxis {axis} stopped short of {position} (force band "
