@@ -1,4 +1,5 @@
-# `make demo`: set up .venv, record the default experiment, write its report.
+# `make demo`: set up .venv; record the default experiment and write its report; then seed 000
+# end to end: AMP demonstrations of 13 parts, skill models, BLEU and the closed loop, report.
 # `make test`: set up .venv (with test extras) and run the tests.
 PYTHON ?= python3
 VENV := .venv
@@ -18,12 +19,17 @@ venv: $(STAMP)
 demo: $(STAMP)
 	$(BIN)/workbench record
 	$(BIN)/workbench report
+	$(BIN)/workbench record experiment=amp_hmm
+	$(BIN)/workbench learn experiment=amp_hmm
+	$(BIN)/workbench evaluate experiment=amp_hmm
+	$(BIN)/workbench report experiment=amp_hmm
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
 
 bench: $(STAMP)
 	$(BIN)/python bench/record_throughput.py
+	$(BIN)/python bench/amp_hmm.py
 
 clean:
 	rm -rf recordings/*/ reports/*/ outputs multirun

@@ -72,7 +72,7 @@ def test_learn_evaluate_report(amp_run, tmp_path):
     assert run["success"] == (run["outcome"] == "success")
     _run("report", f"run={amp_run}", "out_dir=reports", cwd=tmp_path)
     page = (tmp_path / "reports" / "amp_hmm" / "index.md").read_text()
-    for text in ("BLEU", "leave-one-part-out", "Closed loop", "sacrebleu"):
+    for text in ("BLEU", "Leave one part out", "Closed loop", "sacrebleu"):
         assert text.lower() in page.lower(), text
 
 
@@ -94,3 +94,22 @@ def test_a_malformed_script_is_refused_before_anything_runs(tmp_path):
     assert out.returncode != 0
     assert f"{bad}:2:10: expected axis: an axis number" in out.stderr
     assert f"{bad}:3:4: expected device: one of" in out.stderr
+
+
+def test_a_sweep_over_seeds_and_states_aggregates_into_one_table(tmp_path):
+    _run("record", "--multirun", "experiment=amp_hmm", "demos=1", "amp.order=[part09]", "seed=0,1",
+         "learn.n_states=0,3", "out_dir=rec", cwd=tmp_path)
+    (sweep,) = list((tmp_path / "rec" / "amp_hmm").iterdir())
+    _run("learn", f"run={sweep}", cwd=tmp_path)
+    _run("evaluate", f"run={sweep}", "evaluate.closed_loop_seeds=0", cwd=tmp_path)
+    for job in sorted(p for p in sweep.iterdir() if (p / "run.json").is_file()):
+        grasp = json.loads((job / "models" / "skills.json").read_text())["skills"]["grasp"]
+        recorded = (job / ".hydra" / "overrides.yaml").read_text()
+        # n_states=0: one state per step of the median demonstration
+        assert grasp["n_states"] == (3 if "learn.n_states=3" in recorded else grasp["length"]), (job, grasp)
+    _run("report", f"run={sweep}", "out_dir=reports", cwd=tmp_path)
+    page = (tmp_path / "reports" / "amp_hmm" / sweep.name / "index.md").read_text()
+    table = page[page.index("BLEU over seeds"):]
+    for setting in ("`learn.n_states=0`", "`learn.n_states=3`"):
+        row = next(line for line in table.splitlines() if line.startswith(f"| {setting} | grasp |"))
+        assert row.count("±") >= 4 and "| 2 |" in row, row  # 2 seeds per setting, mean ± std per method

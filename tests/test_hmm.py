@@ -64,3 +64,11 @@ def test_save_load_round_trip(tmp_path):
 def test_bad_symbols_are_named():
     with pytest.raises(ValueError, match=r"motion numbers 1..12, got \[0, 13\]"):
         SkillHMM().fit([[1, 0, 13]])
+
+
+def test_states_no_demonstration_reaches_keep_a_valid_model():
+    """Three-step demonstrations, five strictly sequential states: the last two are never reached."""
+    seqs = [[1, 5, 1], [1, 5, 1], [12, 5, 1]]
+    hmm = SkillHMM(n_states=5, max_jump=1, random_state=0).fit(seqs)
+    assert np.allclose(hmm.emissionprob_.sum(axis=1), 1.0)
+    assert np.isfinite(hmm.score(seqs)) and hmm.generate(3) == [1, 5, 1]

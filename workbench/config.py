@@ -241,7 +241,9 @@ class AmpDemoConfig:
 class LearnConfig:
     """`workbench learn`: one model per skill and method, fitted on the segments of a run."""
 
-    n_states: int = 11  # HMM states per skill (the paper's grasp model has 11)
+    # HMM states per skill; 0 = one per step of the skill's median demonstration (the paper's grasp
+    # model: 11 states for 11-step sequences); never more than the longest demonstration
+    n_states: int = 0
     max_jump: int = 2  # left-to-right band: i -> i .. i + max_jump
     n_iter: int = 200  # Baum-Welch iterations at most
     # GMR components per skill (the paper's K), capped by the data

@@ -75,9 +75,9 @@ cameras:
   overview:
     width: 320
     height: 240
-    fov_y: 42.0
-    position: [420.0, -460.0, 430.0]
-    target: [-40.0, 0.0, 70.0]
+    fov_y: 40.0
+    position: [560.0, -700.0, 620.0]
+    target: [-30.0, 0.0, 170.0]
     rate: 5.0
     lights: [room]
   tray:  # looks straight down at the tray: part poses by template matching

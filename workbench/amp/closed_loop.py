@@ -65,12 +65,15 @@ def loop_config(cfg, script: str = ""):
 
 
 def taught_script(cfg) -> Script:
-    """The new part's script as its teacher writes it, with the engineer's fixed choices."""
+    """The new part's script as its teacher writes it, every position taught once: none of the
+    optional extras (an early gripper opening, a second avoidance point, a re-measure)."""
     name = cfg.evaluate.closed_loop_part
     part = cfg.amp.parts[name]
+    amp = OmegaConf.to_object(cfg.amp)
+    amp.p_open_first = amp.p_second_avoid = amp.p_remeasure = amp.p_light_order = 0.0
     cell = Cell(cfg.physics, AmpDemo.cell_config(cfg, 0))
     try:
-        teacher = AmpTeacher(name, part, cfg.amp, cell.cfg, np.random.default_rng(0))
+        teacher = AmpTeacher(name, part, amp, cell.cfg, np.random.default_rng(0))
         teacher.mam_top = cell.parts["basal"].support()[2]
         return parse(teacher.script(), source=f"<taught {name}>")
     finally:

@@ -22,6 +22,9 @@ from ..errors import ConfigError
 from .amp_teacher import AmpTeacher, reshape_cell
 
 
+REST_S = 0.5  # s the cell runs on after the script, before the result is judged
+
+
 def part_order(amp) -> list[str]:
     order = list(amp.order) or list(amp.parts)
     unknown = [p for p in order if p not in amp.parts]
@@ -94,29 +97,48 @@ class AmpDemo:
             emit("/amp/instruction", record)
 
         ex.emit = report
-        records = []
+        records, self.released_at = [], None
         for index, instruction in enumerate(self.script):
             if instruction.skill != current["skill"]:
                 current["skill"] = instruction.skill
                 phase(instruction.skill)
+            holding = self._holding()
             record = ex.execute(instruction, index, str(self.path))
             records.append(record)
+            if holding and not self._holding():  # let go of the target: where was it?
+                self.released_at = self._depth()
             if record["outcome"] != "ok":
                 break
+        phase("settle")
+        ex.wait(lambda: False, REST_S)  # what was let go comes to rest before it is judged
         return {"part": self.name, "skills": list(self.part.skills) if self.part else [], "script": str(self.path),
                 "instructions": len(records), "completed": len(records) == len(self.script)
                 and records[-1]["outcome"] == "ok", **self.start, **self.assessment(records)}
 
-    def assessment(self, records) -> dict:
-        """Where the target ended up against the basal part's hole."""
-        (tx, ty, tz), _ = self.cell.parts["target"].pose()
-        (bx, by, _), _ = self.cell.parts["basal"].pose()
+    def _holding(self) -> list[str]:
+        return [m.gripper.cfg.name for m in self.cell.manipulators.values()
+                if m.gripper is not None and m.gripper.grasped == "target"]
+
+    def _depth(self) -> float:
+        """How far (mm) the target's bottom is below the basal part's top."""
         target = self.cell.parts["target"]
-        bottom = tz - target.spec.extra["bottom_offset"]
-        depth = self.cell.parts["basal"].top - bottom
-        yaw = _wrap(target.yaw() - self.cell.parts["basal"].yaw(), self.symmetry)
+        return self.cell.parts["basal"].top - (target.pose()[0][2] - target.spec.extra["bottom_offset"])
+
+    def assessment(self, records) -> dict:
+        """Where the target ended up against the basal part: ``inserted`` = seated (90 % of the
+        engagement), and let go of while seated (not dropped in), by every gripper, with no
+        instruction failed."""
+        (tx, ty, _), _ = self.cell.parts["target"].pose()
+        (bx, by, _), _ = self.cell.parts["basal"].pose()
+        depth, engagement = self._depth(), self.cell.parts["basal"].spec.extra["height"]
+        yaw = _wrap(self.cell.parts["target"].yaw() - self.cell.parts["basal"].yaw(), self.symmetry)
         failed = next((r for r in records if r["outcome"] != "ok"), None)
-        return {"inserted": bool(depth > 0.9 * self.cell.parts["basal"].spec.extra["height"] and failed is None),
+        held = self._holding()
+        seated = depth > 0.9 * engagement
+        placed = self.released_at is not None and self.released_at > 0.9 * engagement
+        return {"inserted": bool(seated and placed and not held and failed is None), "seated": bool(seated),
+                "still_held_by": ",".join(held),
+                "released_at_depth_m": None if self.released_at is None else float(self.released_at) * 1e-3,
                 "depth_m": float(depth) * 1e-3, "lateral_error_m": float(math.hypot(tx - bx, ty - by)) * 1e-3,
                 "yaw_error_deg": float(yaw),
                 "failed_instruction": None if failed is None else f"{failed['name']} (line {failed['line']}): "

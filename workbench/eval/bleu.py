@@ -24,7 +24,8 @@ def bleu(hypothesis: list[int], references: list[list[int]], order: int = 4, smo
     logging.getLogger("sacrebleu").setLevel(logging.ERROR)
     metric = BLEU(max_ngram_order=order, smooth_method=smoothing, tokenize="none", effective_order=False)
     words = lambda seq: " ".join(str(int(s)) for s in seq)  # noqa: E731
-    return metric.sentence_score(words(hypothesis), [words(r) for r in references]).score / 100.0
+    score = metric.sentence_score(words(hypothesis), [words(r) for r in references]).score / 100.0
+    return min(1.0, score)  # a perfect match comes back as 100.00000000000004 %
 
 
 def settings(order: int = 4, smoothing: str = "exp") -> str:

@@ -71,6 +71,8 @@ class SkillHMM:
         model.startprob_, model.transmat_, model.emissionprob_ = self.initial_start(), trans, emit
         logging.getLogger("hmmlearn").setLevel(logging.ERROR)
         model.fit(np.concatenate(seqs)[:, None] - 1, lengths=[len(s) for s in seqs])
+        unused = model.emissionprob_.sum(axis=1) == 0  # a state no demonstration reaches (EM: 0/0)
+        model.emissionprob_[unused] = 1.0 / self.n_symbols  # emits anything, and is never the best path
         self.startprob_, self.transmat_, self.emissionprob_ = model.startprob_, model.transmat_, model.emissionprob_
         self.n_iter_ = int(model.monitor_.iter)
         self.log_likelihood_ = float(model.score(np.concatenate(seqs)[:, None] - 1, lengths=[len(s) for s in seqs]))

@@ -60,7 +60,8 @@ def make_models(skill: str, sequences, learn_cfg, seed: int) -> dict:
     if components is None:
         raise ValueError(f"learn.gmr_components.{skill}: expected a number of Gaussian components for "
                          f"skill {skill!r}, none given")
-    return {"hmm": SkillHMM(n_states=max(1, min(int(learn_cfg.n_states), max(len(s) for s in sequences))),
+    states = int(learn_cfg.n_states) or median_length(sequences)
+    return {"hmm": SkillHMM(n_states=max(1, min(states, max(len(s) for s in sequences))),
                             max_jump=int(learn_cfg.max_jump), n_iter=int(learn_cfg.n_iter), random_state=seed),
             "gmr": GMRSequence(int(components), random_state=seed),
             "lwr": LWRSequence(float(learn_cfg.lwr_bandwidth))}
