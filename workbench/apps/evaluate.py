@@ -10,7 +10,6 @@ import json
 from pathlib import Path
 
 import hydra
-from hydra.core.hydra_config import HydraConfig
 
 from ..config import register
 from . import CONF_DIR
@@ -73,14 +72,9 @@ def evaluate_run(run_dir: Path, job) -> Path:
 
 @hydra.main(config_path=CONF_DIR, config_name="stage", version_base="1.3")
 def main(cfg) -> None:
-    from .stage import describe_overrides, job_config, stage_runs
+    from .stage import run_stage
 
-    overrides = list(HydraConfig.get().overrides.task)
-    print(describe_overrides(overrides))
-    for run_dir in stage_runs(cfg):
-        job = job_config(run_dir, cfg, overrides)
-        print(f"evaluate {run_dir} (seed {job.seed}):")
-        print(f"evaluation in {evaluate_run(run_dir, job)}")
+    run_stage(cfg, "evaluate", evaluate_run, "evaluation")
 
 
 if __name__ == "__main__":

@@ -6,7 +6,6 @@ from __future__ import annotations
 from pathlib import Path
 
 import hydra
-from hydra.core.hydra_config import HydraConfig
 
 from ..config import register
 from . import CONF_DIR
@@ -37,14 +36,9 @@ def learn_run(run_dir: Path, job) -> Path:
 
 @hydra.main(config_path=CONF_DIR, config_name="stage", version_base="1.3")
 def main(cfg) -> None:
-    from .stage import describe_overrides, job_config, stage_runs
+    from .stage import run_stage
 
-    overrides = list(HydraConfig.get().overrides.task)
-    print(describe_overrides(overrides))
-    for run_dir in stage_runs(cfg):
-        job = job_config(run_dir, cfg, overrides)
-        print(f"learn {run_dir} (seed {job.seed}):")
-        print(f"models in {learn_run(run_dir, job)}")
+    run_stage(cfg, "learn", learn_run, "models")
 
 
 if __name__ == "__main__":

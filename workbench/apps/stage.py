@@ -56,3 +56,16 @@ def job_config(run_dir: Path, cfg, task_overrides: list[str]) -> DictConfig:
 def describe_overrides(task_overrides: list[str]) -> str:
     keys = stage_overrides(task_overrides)
     return ("command-line overrides: " + ", ".join(keys)) if keys else "no command-line learn/evaluate overrides"
+
+
+def run_stage(cfg, verb: str, work, wrote: str) -> None:
+    """``work(run_dir, job)`` on every run ``cfg`` names (each job of a sweep), with the run's own
+    settings and the command line's learn/evaluate overrides; prints what it did."""
+    from hydra.core.hydra_config import HydraConfig
+
+    overrides = list(HydraConfig.get().overrides.task)
+    print(describe_overrides(overrides))
+    for run_dir in stage_runs(cfg):
+        job = job_config(run_dir, cfg, overrides)
+        print(f"{verb} {run_dir} (seed {job.seed}):")
+        print(f"{wrote} in {work(run_dir, job)}")
