@@ -44,8 +44,7 @@ def main() -> None:
     from workbench.amp.closed_loop import run_closed_loop
     from workbench.amp.segment import run_segments
     from workbench.eval.amp import evaluate
-    from workbench.learn.hmm import SkillHMM
-    from workbench.learn.skills import demonstrations, describe, fit_skills, save_models
+    from workbench.learn.skills import demonstrations, describe, fit_skills, make_models, save_models
     from workbench.record.recorder import record_run
     from workbench.report import build_report
 
@@ -63,9 +62,9 @@ def main() -> None:
     segments, wall_seg = timed(run_segments, run_dir)
     models, wall_fit = timed(fit_skills, segments, cfg.learn, cfg.seed)
     t0 = time.perf_counter()
-    for seqs in ([list(s.motions) for s in segs] for segs in demonstrations(segments).values()):
-        SkillHMM(n_states=min(cfg.learn.n_states, max(map(len, seqs))), max_jump=cfg.learn.max_jump,
-                 n_iter=cfg.learn.n_iter, random_state=cfg.seed).fit(seqs)
+    for skill, segs in demonstrations(segments).items():
+        seqs = [list(s.motions) for s in segs]
+        make_models(skill, seqs, cfg.learn, cfg.seed)["hmm"].fit(seqs)
     wall_hmm = time.perf_counter() - t0
     save_models(models, run_dir / "models", describe(segments), seed=cfg.seed)
     evaluation, wall_eval = timed(evaluate, segments, cfg.learn, cfg.evaluate, cfg.seed, models=models)
