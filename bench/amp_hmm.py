@@ -1,9 +1,9 @@
 """Seed 000's data set end to end, timed: record the 13 parts, learn, evaluate, report.
 
 Stages and what each is compared with, measured in the same run:
-  record    ``record_run`` of the AMP demonstrations (both sinks), against the bare loop (the same
-            demonstrations: teacher, executor, physics and camera rendering, nothing recorded)
-            on the first ``--baseline`` demos: recording overhead = wall per sim second, b / a;
+  record    ``record_run`` of the AMP demonstrations (both sinks); its overhead on the first
+            ``--baseline`` demos: the bare loop (teacher, executor, physics and camera rendering,
+            nothing recorded, a) against ``record_run`` of the same demos (b), sim s per wall s, b / a;
   learn     ``fit_skills`` (HMM, GMR, LWR per skill), against the HMM fits alone;
   evaluate  BLEU table and leave-one-part-out (``workbench.eval.amp.evaluate``), and
             ``--closed-loop`` closed-loop runs (recorded), s per run;
@@ -53,10 +53,14 @@ def main() -> None:
     out = args.out or Path(tempfile.mkdtemp(prefix="bench-amp-hmm-"))
     run_dir = out / "run"
 
-    steps_a, wall_a, _ = bare_loop(compose_config([*base, f"demos={args.baseline}"]))
+    # recording overhead on identical work: the first --baseline demos, bare and recorded
+    base_cfg = compose_config([*base, f"demos={args.baseline}"])
+    steps_a, wall_a, _ = bare_loop(base_cfg)
+    small, wall_a2 = timed(record_run, base_cfg, out / "baseline_recorded")
+    sim_a, sim_a2 = steps_a * cfg.physics.dt, sum(d["steps"] for d in small["demos"]) * cfg.physics.dt
     run, wall_b = timed(record_run, cfg, run_dir)
     steps_b = sum(d["steps"] for d in run["demos"])
-    sim_a, sim_b = steps_a * cfg.physics.dt, steps_b * cfg.physics.dt
+    sim_b = steps_b * cfg.physics.dt
     inserted = sum(d["outcome"] == "success" for d in run["demos"])
 
     segments, wall_seg = timed(run_segments, run_dir)
@@ -75,9 +79,11 @@ def main() -> None:
     _, wall_report = timed(build_report, run_dir, out / "report")
 
     rows = [("stage", "wall [s]", "figure", "against"),
-            ("bare loop (baseline)", f"{wall_a:.1f}", f"{sim_a / wall_a:.2f} sim s / s", f"{args.baseline} demos"),
-            ("record", f"{wall_b:.1f}", f"{sim_b / wall_b:.2f} sim s / s",
-             f"b/a = {(sim_b / wall_b) / (sim_a / wall_a):.2f}"),
+            ("bare loop (a)", f"{wall_a:.1f}", f"{sim_a / wall_a:.2f} sim s / s", f"first {args.baseline} demos"),
+            ("record (b), same demos", f"{wall_a2:.1f}", f"{sim_a2 / wall_a2:.2f} sim s / s",
+             f"b/a = {(sim_a2 / wall_a2) / (sim_a / wall_a):.2f}"),
+            (f"record, {args.demos} demos", f"{wall_b:.1f}", f"{sim_b / wall_b:.2f} sim s / s",
+             f"{wall_b / args.demos:.1f} s / demo"),
             ("segment (read MCAP)", f"{wall_seg:.2f}", f"{len(segments)} segments", ""),
             ("learn: fit_skills", f"{wall_fit:.2f}", f"{len(models)} skills x 3 methods",
              f"HMM alone {wall_hmm:.2f} s"),

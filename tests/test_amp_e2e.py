@@ -107,6 +107,16 @@ def test_a_sweep_over_seeds_and_states_aggregates_into_one_table(tmp_path):
         recorded = (job / ".hydra" / "overrides.yaml").read_text()
         # n_states=0: one state per step of the median demonstration
         assert grasp["n_states"] == (3 if "learn.n_states=3" in recorded else grasp["length"]), (job, grasp)
+    # reproducible: the two jobs of seed 0 recorded the same demonstration, seed 1 another one
+    jobs = {tuple(sorted((job / ".hydra" / "overrides.yaml").read_text().split())): job
+            for job in sweep.iterdir() if (job / "run.json").is_file()}
+
+    def executed(seed: int, states: int) -> list[dict]:
+        job = next(j for key, j in jobs.items() if f"seed={seed}" in key and f"learn.n_states={states}" in key)
+        with Recording.open(job / "demo_000.mcap") as rec:
+            return [{k: v for k, v in m.payload.items() if k != "source"} for m in rec.messages("/amp/instruction")]
+
+    assert executed(0, 0) == executed(0, 3) != executed(1, 0)
     _run("report", f"run={sweep}", "out_dir=reports", cwd=tmp_path)
     page = (tmp_path / "reports" / "amp_hmm" / sweep.name / "index.md").read_text()
     table = page[page.index("BLEU over seeds"):]

@@ -49,7 +49,8 @@ class GMRSequence:
         self.n_components_ = int(max(1, min(self.n_components, len(np.unique(pts, axis=0)))))
         rng = np.random.RandomState(self.random_state)
         gmm = GMM(n_components=self.n_components_, random_state=rng)
-        gmm.from_samples(pts + rng.normal(0, 1e-3, pts.shape), n_iter=100)  # jitter: no singular covariances
+        with np.errstate(under="ignore", over="ignore"):  # a point far from a narrow component: density 0
+            gmm.from_samples(pts + rng.normal(0, 1e-3, pts.shape), n_iter=100)  # jitter: no singular covariances
         self.priors_, self.means_, self.covariances_ = gmm.priors, gmm.means, gmm.covariances
         return self
 
@@ -61,7 +62,8 @@ class GMRSequence:
 
     def predict(self, steps) -> np.ndarray:
         """E[motion | step] for each step index."""
-        return self._gmm().predict(np.array([0]), np.asarray(steps, float)[:, None]).ravel()
+        with np.errstate(under="ignore", over="ignore"):  # far from every component: weights underflow
+            return self._gmm().predict(np.array([0]), np.asarray(steps, float)[:, None]).ravel()
 
     def generate(self, n: int) -> list[int]:
         return _symbols(self.predict(np.arange(n)), self.n_symbols)
