@@ -11,3 +11,8 @@ M_PER_UNIT = 1e-3  # length: sim unit (mm) -> m
 N_PER_UNIT = 1e-3  # force: mN -> N
 NM_PER_UNIT = 1e-6  # torque: mN·mm -> N·m
 NS_PER_S = 1_000_000_000
+
+
+def wrap_deg(deg: float, period: float = 360.0) -> float:
+    """An angle (deg) wrapped into [-period/2, period/2): a yaw, or one modulo a part's symmetry."""
+    return (deg + period / 2) % period - period / 2

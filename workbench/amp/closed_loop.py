@@ -9,8 +9,9 @@ The k-th occurrence of motion m in a generated sequence takes the k-th taught in
 instruction for cannot be executed and is left out (listed as ``unbound``). Whether the part
 ends up assembled is then up to the generated order and counts.
 
-Closed-loop seed s is recorded like a demonstration (``<run>/closed_loop/seed_SS.mcap``, demo
-number 1000 + s: its own tray pose and placement error), from its bound script ``seed_SS.amp``.
+The bound script is ``<run>/closed_loop/bound.amp``; closed-loop seed s runs it and is recorded
+like a demonstration (``<run>/closed_loop/seed_SS.mcap``, demo number 1000 + s: its own tray pose
+and placement error).
 """
 
 from __future__ import annotations
@@ -105,8 +106,7 @@ def run_closed_loop(run_dir, cfg, models: dict, n_seeds: int) -> dict:
         raise ConfigError("evaluate.closed_loop_part", f"{name} needs skills {absent}, which no demonstration "
                           "in this run taught")
     lengths = load_lengths(Path(run_dir) / "models")
-    generated = {s: seq for s, seq in skill_sequences({s: models[s] for s in skills}, lengths,
-                                                      cfg.learn.generate).items()}
+    generated = skill_sequences({s: models[s] for s in skills}, lengths, cfg.learn.generate)
     script, unbound = bound_script(generated, taught_script(loop_config(cfg)))
     out_dir = Path(run_dir) / "closed_loop"
     out_dir.mkdir(parents=True, exist_ok=True)

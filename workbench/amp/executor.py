@@ -14,17 +14,22 @@ from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
-from omegaconf import OmegaConf
 
+from ..cell.kinematics import Kinematics
 from ..errors import ConfigError
-from .language import Instruction, Point, Script
+from ..units import wrap_deg
+from .language import Instruction, Point
 
 SETTLE_S = 0.05  # s a camera waits after a light change, and an image program takes
 SWITCH_S = 0.2  # s a screwdriver takes to spin up or stop
 
 
 class InstructionFailed(RuntimeError):
-    pass
+    outcome = "failed"
+
+
+class InstructionTimeout(InstructionFailed):
+    outcome = "timeout"
 
 
 @dataclass
@@ -35,7 +40,6 @@ class Vision:
     error: dict | None = None  # pose_error: dx_mm, dy_mm, dyaw_deg, scores
     templates: dict = field(default_factory=dict)  # tray | upper | lower -> vision.Template
     tray_yaw: float = 0.0  # deg, the target part's yaw when its tray template was taught
-    basal_yaw: float = 0.0
 
 
 class Executor:
@@ -47,8 +51,6 @@ class Executor:
             raise ConfigError("cell.amp.robot", f"got {self.amp.robot!r}, expected a manipulator: "
                               + ", ".join(cell.manipulators))
         self.robot = cell.manipulators[self.amp.robot]
-        from ..cell.kinematics import Kinematics
-
         self.kinematics = Kinematics(cell.cfg.manipulators[self.amp.robot])
         self.points = dict(points or {})
         self.timeout, self.symmetry = timeout, symmetry
@@ -76,30 +78,20 @@ class Executor:
                 return True
         return False
 
-    def run(self, script: Script) -> list[dict]:
-        """Execute every instruction in order; stops at the first one that fails."""
-        records = []
-        for index, instruction in enumerate(script):
-            record = self.execute(instruction, index, script.source)
-            records.append(record)
-            if record["outcome"] != "ok":
-                break
-        return records
-
     def execute(self, instruction: Instruction, index: int = 0, source: str = "") -> dict:
         start = self.cell.time
         outcome, error, result = "ok", "", {}
         try:
             result = getattr(self, "_" + instruction.name)(**instruction.args) or {}
         except InstructionFailed as exc:
-            outcome, error = ("timeout" if "timed out" in str(exc) else "failed"), str(exc)
+            outcome, error = exc.outcome, str(exc)
         record = instruction.message(index, source, start, self.cell.time, outcome, result, error)
         self.emit(record)
         return record
 
     def _until(self, done: Callable[[], bool], what: str) -> None:
         if not self.wait(done):
-            raise InstructionFailed(f"{what} timed out after {self.timeout} s")
+            raise InstructionTimeout(f"{what} timed out after {self.timeout} s")
 
     # -- the instructions ---------------------------------------------------------------------
     def _point(self, name: str) -> tuple[np.ndarray, float]:
@@ -119,8 +111,8 @@ class Executor:
 
     def _grip_yaw(self, yaw: float) -> float:
         """The yaw equivalent under the part's symmetry nearest the robot's current yaw."""
-        current = self.kinematics._pose(self._robot_targets())[3]
-        return current + ((yaw - current + self.symmetry / 2) % self.symmetry - self.symmetry / 2)
+        current = self.kinematics.pose(self._robot_targets())[3]
+        return current + wrap_deg(yaw - current, self.symmetry)
 
     def _robot_targets(self) -> list[float]:
         return [s.to_config_units(s.target) for s in self.robot.servos]
@@ -244,13 +236,3 @@ class Executor:
         raise InstructionFailed(f"ForceControlAxis {axis} stopped short of {position} (force band "
                                 f"[{force_min}, {force_max}] N, peak {peak:.3g} N)")
 
-
-def points_from_config(node) -> dict[str, Point]:
-    """Taught points from config: name -> [x, y, z, yaw] (world) or {xyz: [...], yaw, frame}."""
-    out = {}
-    for name, value in (OmegaConf.to_container(node) if OmegaConf.is_config(node) else dict(node)).items():
-        if isinstance(value, dict):
-            out[name] = Point(tuple(value["xyz"]), float(value.get("yaw", 0.0)), value.get("frame", "world"))
-        else:
-            out[name] = Point(tuple(value[:3]), float(value[3]) if len(value) > 3 else 0.0)
-    return out

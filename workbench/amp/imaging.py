@@ -14,12 +14,14 @@ import pybullet as p
 
 from ..cell.camera import Light
 from ..config import LightConfig
+from ..units import wrap_deg
 from ..vision.template import Template, plane_homography, pose_error as match_pose_error, to_gray
 from ..vision.template import tray_pose as match_tray
+from .executor import InstructionFailed
 
 MIN_SCORE = 0.6  # tray: gray levels
-MIN_EDGE_SCORE = 0.4
-SEARCH_MARGIN_PX = 30.0  # px (~4.5 mm at the working distance): the parts' placement tolerance  # CAM: outlines, partly hidden by the gripper's fingers
+MIN_EDGE_SCORE = 0.4  # CAM: outlines, partly hidden by the gripper's fingers
+SEARCH_MARGIN_PX = 30.0  # px (~4.5 mm at the working distance): the parts' placement tolerance
 
 
 def _lamp(direction) -> dict[str, Light]:
@@ -41,10 +43,6 @@ def _search_region(edge_image: np.ndarray, template: Template, margin_px: float 
     yy, xx = np.mgrid[:h, :w]
     radius = max(template.shape) / 2 + margin_px
     return np.where((xx + 0.5 - w / 2) ** 2 + (yy + 0.5 - h / 2) ** 2 <= radius ** 2, edge_image, 0.0)
-
-
-def _wrap(deg: float, period: float) -> float:
-    return (deg + period / 2) % period - period / 2
 
 
 def _angles(symmetry: float) -> tuple[float, float]:
@@ -89,7 +87,6 @@ def teach(executor, target: str, basal: str, measure_z: float) -> None:
     top = base.top
     image, w2c = lower.render_from(np.r_[base.pose()[0][:2], mount_z], np.eye(3), _lamp([0.2, 0.3, 1.0]))
     vision.templates["lower"] = _template(lower, base, edges(image), w2c, top, f"{basal}@lower")
-    vision.basal_yaw = base.yaw()
 
 
 def tray_pose(executor) -> dict:
@@ -113,13 +110,11 @@ def pose_error(executor) -> dict:
                              plane_homography(upper.K, upper.world_to_cam, bottom),
                              angles=_angles(executor.symmetry), min_score=MIN_EDGE_SCORE)
     if found is not None:  # a symmetric part's yaw is only known modulo its symmetry
-        found["dyaw_deg"] = _wrap(found["dyaw_deg"], executor.symmetry)
+        found["dyaw_deg"] = wrap_deg(found["dyaw_deg"], executor.symmetry)
     return _result(executor, "error", found, "the target and the basal part in the CAM images")
 
 
 def _result(executor, slot: str, found: dict | None, what: str) -> dict:
-    from .executor import InstructionFailed
-
     setattr(executor.vision, slot, found)
     if found is None:
         raise InstructionFailed(f"ImageProcessing found no match of {what} (is its light on?)")

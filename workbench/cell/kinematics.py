@@ -47,7 +47,8 @@ class Kinematics:
                 pos = pos + rot @ (np.asarray(a.axis, float) / np.linalg.norm(a.axis) * q)
         return pos + rot @ self.tool, rot
 
-    def _pose(self, q) -> np.ndarray:
+    def pose(self, q) -> np.ndarray:
+        """TCP (x, y, z mm, world yaw deg) for axis positions in config units."""
         pos, rot = self.forward(q)
         return np.r_[pos, np.degrees(np.arctan2(rot[1, 0], rot[0, 0]))]
 
@@ -58,7 +59,7 @@ class Kinematics:
         weights = np.array([1.0, 1.0, 1.0, 0.0 if yaw is None else 1.0])
         q = np.clip(np.asarray(q0, float), *self.limits.T)
         for _ in range(iterations):
-            err = target - self._pose(q)
+            err = target - self.pose(q)
             err[3] = (err[3] + 180.0) % 360.0 - 180.0
             err *= weights
             if np.linalg.norm(err) < tol:
@@ -67,7 +68,7 @@ class Kinematics:
             for i in range(len(q)):
                 dq = np.zeros(len(q))
                 dq[i] = 1e-4
-                jac[:, i] = (self._pose(q + dq) - self._pose(q - dq)) / 2e-4
+                jac[:, i] = (self.pose(q + dq) - self.pose(q - dq)) / 2e-4
             jac *= weights[:, None]
             step = jac.T @ np.linalg.solve(jac @ jac.T + 1e-6 * np.eye(4), err)
             q = np.clip(q + step, *self.limits.T)

@@ -19,6 +19,7 @@ from omegaconf import OmegaConf
 from ..amp import imaging, parse_file
 from ..amp.executor import Executor
 from ..errors import ConfigError
+from ..units import wrap_deg
 from .amp_teacher import AmpTeacher, reshape_cell
 
 
@@ -31,10 +32,6 @@ def part_order(amp) -> list[str]:
     if not order or unknown:
         raise ConfigError("amp.order", f"got {order}, expected part names of amp.parts: {', '.join(amp.parts)}")
     return order
-
-
-def _wrap(deg: float, period: float) -> float:
-    return (deg + period / 2) % period - period / 2
 
 
 class AmpDemo:
@@ -131,7 +128,7 @@ class AmpDemo:
         (tx, ty, _), _ = self.cell.parts["target"].pose()
         (bx, by, _), _ = self.cell.parts["basal"].pose()
         depth, engagement = self._depth(), self.cell.parts["basal"].spec.extra["height"]
-        yaw = _wrap(self.cell.parts["target"].yaw() - self.cell.parts["basal"].yaw(), self.symmetry)
+        yaw = wrap_deg(self.cell.parts["target"].yaw() - self.cell.parts["basal"].yaw(), self.symmetry)
         failed = next((r for r in records if r["outcome"] != "ok"), None)
         held = self._holding()
         seated = depth > 0.9 * engagement

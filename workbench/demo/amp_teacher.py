@@ -98,7 +98,7 @@ class AmpTeacher:
         if self.chance(self.cfg.p_open_first):
             self.add("IO manipulator off")
         self.add("IO fixture on")
-        ready = [[f"AxisMove 1 0"], [f"AxisMove 2 0"]]
+        ready = [["AxisMove 1 0"], ["AxisMove 2 0"]]
         if "handover" in skills or "insert2" in skills:
             ready.append([f"AxisMove 5 {self.aemm_axis(t.aemm_ready_z)}"])
         if "alignment" in skills:

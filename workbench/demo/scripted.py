@@ -7,23 +7,18 @@ The teacher reads the part poses from the simulator, like a teacher who can see 
 
 from __future__ import annotations
 
-import math
 from typing import Callable
 
 import numpy as np
 
 from ..errors import ConfigError
+from ..units import wrap_deg
 
 PHASES = ("approach", "descend", "grip", "lift", "carry", "align", "insert", "release", "retract")
 
 
 class DemoFailed(RuntimeError):
     pass
-
-
-def _wrap(deg: float, period: float) -> float:
-    """deg wrapped into [-period/2, period/2)."""
-    return (deg + period / 2) % period - period / 2
 
 
 class PickAndInsert:
@@ -36,7 +31,7 @@ class PickAndInsert:
         self.cell, self.cfg, self.rng = cell, cfg, rng
         self.m = cell.manipulators[cfg.manipulator]
         if self.m.gripper is None or self.m.sensor is None:
-            raise ConfigError(f"demo.manipulator", f"{cfg.manipulator!r} needs a gripper and an ft_sensor")
+            raise ConfigError("demo.manipulator", f"{cfg.manipulator!r} needs a gripper and an ft_sensor")
         self.part, self.hole = cell.parts[cfg.part], cell.parts[cfg.target]
         nominal = np.asarray(self.part.cfg.position, float)
         jitter = rng.uniform(-cfg.start_jitter_xy, cfg.start_jitter_xy, 2)
@@ -79,7 +74,7 @@ class PickAndInsert:
         part_top = self.part.top
         grip_z = part_top - cfg.grip_depth
         # fingers face the part's sides: the equivalent yaw nearest the current rz
-        grip_rz = self._rz() + _wrap(self.start_yaw - self._rz(), self.symmetry)
+        grip_rz = self._rz() + wrap_deg(self.start_yaw - self._rz(), self.symmetry)
 
         phase("approach")
         self._tcp_move([*self.start_xy, safe], rz=grip_rz)
@@ -102,7 +97,7 @@ class PickAndInsert:
 
         phase("carry")
         hole_xy = np.asarray(self.hole.pose()[0][:2])
-        align_rz = self._rz() + _wrap(self.hole.yaw() - self.part.yaw(), self.symmetry)
+        align_rz = self._rz() + wrap_deg(self.hole.yaw() - self.part.yaw(), self.symmetry)
         self._tcp_move([*(hole_xy - self._part_xy_in_tcp()), safe], rz=align_rz)
         self._run("carry", tick)
 

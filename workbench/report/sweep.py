@@ -13,7 +13,7 @@ from . import document
 from .amp import sweep_blocks as amp_sweep_blocks
 from .build import build_report
 from .document import Heading, Para, Table
-from .run import is_sweep, read_summary
+from .run import read_summary
 
 METRICS = (  # (label, run.json key, scale)
     ("lateral error [µm]", "lateral_error_m", 1e6),

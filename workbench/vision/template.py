@@ -26,6 +26,8 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from ..units import wrap_deg
+
 FORMAT = "workbench.vision.template/1"
 MIN_CONTRAST = 1.0  # gray levels: std of a taught pattern below this is a flat crop
 
@@ -335,10 +337,6 @@ def _mapper(mapping, what: str):
     raise ValueError(f"{what}: got shape {A.shape}, expected a scalar mm/px, a 2x2 or a 3x3 px->mm mapping")
 
 
-def _wrap(deg: float) -> float:
-    return (deg + 180.0) % 360.0 - 180.0
-
-
 def _world(match: Match, to_world) -> tuple[np.ndarray, float]:
     """World position and yaw change of a match: its direction at angle_deg (counter-clockwise on
     display: (cos, -sin) in (u, v) since v points down) and at 0, both mapped through to_world."""
@@ -346,7 +344,7 @@ def _world(match: Match, to_world) -> tuple[np.ndarray, float]:
     c = np.array([match.u, match.v])
     p0, p1, p2 = to_world(np.array([c, c + (1.0, 0.0), c + (math.cos(t), -math.sin(t))]))[:, :2]
     a0, a1 = (math.degrees(math.atan2(q[1] - p0[1], q[0] - p0[0])) for q in (p1, p2))
-    return p0, _wrap(a1 - a0)
+    return p0, wrap_deg(a1 - a0)
 
 
 def tray_pose(image, template: Template, camera_K, world_to_cam, plane_z: float,
@@ -359,7 +357,7 @@ def tray_pose(image, template: Template, camera_K, world_to_cam, plane_z: float,
     if match is None:
         return None
     xy, dyaw = _world(match, lambda uv: pixel_to_plane(camera_K, world_to_cam, uv, plane_z))
-    return {"x_mm": float(xy[0]), "y_mm": float(xy[1]), "yaw_deg": _wrap(taught_yaw_deg + dyaw),
+    return {"x_mm": float(xy[0]), "y_mm": float(xy[1]), "yaw_deg": wrap_deg(taught_yaw_deg + dyaw),
             "score": match.score, "u": match.u, "v": match.v, "angle_deg": match.angle_deg}
 
 
@@ -382,5 +380,5 @@ def pose_error(target_image, basal_image, target_template: Template, basal_templ
         return None
     (pt, yt), (pb, yb) = _world(target, to_target), _world(basal, to_basal)
     return {"du": basal.u - target.u, "dv": basal.v - target.v, "dx_mm": float(pb[0] - pt[0]),
-            "dy_mm": float(pb[1] - pt[1]), "dyaw_deg": _wrap(yb - yt),
+            "dy_mm": float(pb[1] - pt[1]), "dyaw_deg": wrap_deg(yb - yt),
             "target_score": target.score, "basal_score": basal.score}
