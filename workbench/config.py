@@ -89,7 +89,7 @@ class CameraConfig:
     up: list[float] = field(default_factory=lambda: [0.0, 0.0, 1.0])
     near: float = 10.0  # mm
     far: float = 2000.0  # mm
-    rate: float = 10.0  # Hz
+    rate: float = 10.0  # Hz; 0 = on demand (a teacher's or an execution's step captures it)
     encoding: str = "jpeg"  # jpeg | png
     jpeg_quality: int = 85
     noise_std: float = 0.0  # grey levels of Gaussian sensor noise
@@ -98,6 +98,11 @@ class CameraConfig:
     #                  position/target/up are in that frame; "" = fixed in the world
     lights: list[str] = field(default_factory=list)  # the cell lights that illuminate it ([] = all)
     mirror: bool = False  # image flipped left-right (seen through a prism or mirror)
+    # depth of field (microscopes): sharp within depth_of_field / 2 of focus_distance (mm in front
+    # of the lens, along the optical axis), Gaussian blur of blur_per_mm px sigma per mm beyond it
+    focus_distance: float = 0.0  # 0 = everything sharp (no defocus blur)
+    depth_of_field: float = 0.0  # mm
+    blur_per_mm: float = 0.0  # px / mm
 
 
 @dataclass
@@ -110,6 +115,7 @@ class LightConfig:
 class FixtureConfig:
     link: str = MISSING  # the manipulator link it sits on (e.g. mam/palm), or "table"
     parts: list[str] = field(default_factory=list)  # parts it may clamp
+    clamped: bool = False  # clamps at the start (the parts then start fixed to it)
 
 
 @dataclass
@@ -128,16 +134,24 @@ class AmpCellConfig:
 
 
 @dataclass
+class DispenserConfig:
+    tool: str = MISSING  # the part it dispenses through (a glue needle)
+    rate: float = 20.0  # nl/s while on; the volume dispensed so far is on /io
+
+
+@dataclass
 class CellConfig:
     name: str = MISSING
     manipulators: dict[str, ManipulatorConfig] = field(default_factory=dict)
     cameras: dict[str, CameraConfig] = field(default_factory=dict)
     lights: dict[str, LightConfig] = field(default_factory=dict)
     fixtures: dict[str, FixtureConfig] = field(default_factory=dict)  # clamping fixtures (IO)
-    # name -> {kind: peg|hole, ...}: checked against the parts catalog when the cell is built
+    # name -> {kind: peg|hole|block, ...}: checked against the parts catalog when the cell is
+    # built; a part set to null is left out (an experiment removing a cell's part)
     parts: dict[str, Any] = field(default_factory=dict)
     table_size: list[float] = field(default_factory=lambda: [400.0, 400.0, 10.0])  # mm
     switches: list[str] = field(default_factory=list)  # plain IO outputs (e.g. a screwdriver)
+    dispensers: dict[str, DispenserConfig] = field(default_factory=dict)  # glue dispensers (IO)
     amp: AmpCellConfig = field(default_factory=AmpCellConfig)
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 import pkgutil
 
+import cv2
 import numpy as np
 import pybullet as p
 from scipy.spatial.transform import Rotation
@@ -100,10 +101,12 @@ class Camera:
         shading = combine_lights(lights)
         if shading["lightDiffuseCoeff"] + shading["lightAmbientCoeff"] == 0:  # no light: a black image
             return np.zeros((self.height, self.width, 3), np.uint8)
-        _, _, rgba, _, _ = p.getCameraImage(self.width, self.height, self.view, self.proj,
-                                            renderer=self.renderer, shadow=0, **shading,
-                                            physicsClientId=self.client)
+        _, _, rgba, depth, _ = p.getCameraImage(self.width, self.height, self.view, self.proj,
+                                                renderer=self.renderer, shadow=0, **shading,
+                                                physicsClientId=self.client)
         img = np.asarray(rgba, dtype=np.uint8).reshape(self.height, self.width, 4)[:, :, :3]
+        if self.cfg.focus_distance > 0 and self.cfg.blur_per_mm > 0:
+            img = self._defocus(img, np.asarray(depth, np.float32).reshape(self.height, self.width))
         if self.renderer != p.ER_TINY_RENDERER:  # the OpenGL path ignores light parameters
             img = np.clip(img * min(1.0, shading["lightDiffuseCoeff"] + shading["lightAmbientCoeff"]), 0, 255)
         if self.cfg.mirror:
@@ -111,6 +114,24 @@ class Camera:
         if self.cfg.noise_std > 0:
             img = img + self.rng.normal(0.0, self.cfg.noise_std, img.shape)
         return np.clip(img, 0, 255).astype(np.uint8)
+
+
+    BLUR_LEVELS = (0.0, 0.5, 1.0, 2.0, 4.0, 8.0)  # px of sigma; a pixel takes the nearest level
+
+    def _defocus(self, img: np.ndarray, depth_buffer: np.ndarray) -> np.ndarray:
+        """Depth of field: blur each pixel by how far its surface lies outside the sharp zone
+        (|distance - focus_distance| > depth_of_field / 2), ``blur_per_mm`` px of sigma per mm."""
+        near, far, cfg = self.cfg.near, self.cfg.far, self.cfg
+        distance = far * near / (far - (far - near) * depth_buffer)  # along the optical axis, mm
+        sigma = cfg.blur_per_mm * np.maximum(0.0, np.abs(distance - cfg.focus_distance) - cfg.depth_of_field / 2)
+        levels = np.asarray(self.BLUR_LEVELS)
+        nearest = np.abs(sigma[..., None] - levels).argmin(axis=-1)
+        out = img.copy()
+        for i in np.unique(nearest):
+            if levels[i] > 0:
+                blurred = cv2.GaussianBlur(img, (0, 0), float(levels[i]))
+                out[nearest == i] = blurred[nearest == i]
+        return out
 
 
 class Light:

@@ -16,6 +16,22 @@ from .manipulator import Manipulator
 from .parts import build_part
 
 
+class Dispenser:
+    """A glue dispenser (IO): while on, glue leaves its tool (a needle) at ``rate`` nl/s; ``volume``
+    is what has been dispensed so far (nl). The glue itself is not simulated."""
+
+    def __init__(self, name: str, cfg, parts: dict):
+        if cfg.tool not in parts:
+            raise ConfigError(f"cell.dispensers.{name}.tool", f"got {cfg.tool!r}, expected a part: " + ", ".join(parts))
+        if cfg.rate <= 0:
+            raise ConfigError(f"cell.dispensers.{name}.rate", f"got {cfg.rate}, expected > 0 nl/s")
+        self.name, self.cfg, self.on, self.volume = name, cfg, False, 0.0
+
+    def step(self, dt: float) -> None:
+        if self.on:
+            self.volume += self.cfg.rate * dt
+
+
 class Part:
     """A body of the parts catalog, resting on its support: the table, another part (a tray) or a
     manipulator link (a stage's plate); ``support()`` gives the centre of that top face (mm)."""
@@ -84,13 +100,27 @@ class Cell:
                              for name, m in cell.manipulators.items()}
         self.parts: dict[str, Part] = {}
         for name, node in cell.parts.items():
+            if node is None:  # left out
+                continue
             spec, part_cfg = build_part(name, node)
-            self.parts[name] = Part(c, spec, part_cfg, self._support(name, part_cfg.support))
+            support = self._holder(name, part_cfg.held_by) if part_cfg.held_by else \
+                self._support(name, part_cfg.support)
+            self.parts[name] = Part(c, spec, part_cfg, support)
         self.switches = {name: False for name in cell.switches}
         for m in self.manipulators.values():
             if m.gripper is not None:
                 m.gripper.parts = {n: part.body for n, part in self.parts.items() if part.spec.mass > 0}
+        for name, part in self.parts.items():
+            if part.cfg.held_by:
+                self.manipulators[part.cfg.held_by].gripper.hold(name, part.spec.extra["outer_radius"])
+        self.dispensers = {name: Dispenser(name, d, self.parts) for name, d in cell.dispensers.items()}
         self.fixtures = {name: self._fixture(name, f) for name, f in cell.fixtures.items()}
+        if any(f.clamped for f in cell.fixtures.values()):
+            p.performCollisionDetection(physicsClientId=c)  # contacts of the parts as placed
+            for name, f in cell.fixtures.items():
+                if f.clamped and not self.fixtures[name].clamp():
+                    raise ConfigError(f"cell.fixtures.{name}.clamped", "nothing to clamp: expected one of its "
+                                      f"parts {list(f.parts)} to rest on {f.link}")
         self.lights = {name: Light(name, l) for name, l in cell.lights.items()}
         for name, cam in cell.cameras.items():
             unknown = [l for l in cam.lights if l not in self.lights]
@@ -151,6 +181,20 @@ class Cell:
             return pos[0], pos[1], pos[2] + float(np.abs(rot[2]) @ np.asarray(half))
         return top
 
+    def _holder(self, part: str, manipulator: str):
+        """For a part held at the start: the point its top goes to, under the gripper's palm."""
+        m = self.manipulators.get(manipulator)
+        if m is None or m.gripper is None:
+            raise ConfigError(f"cell.parts.{part}.held_by", f"got {manipulator!r}, expected a manipulator with a "
+                              "gripper: " + ", ".join(n for n, m in self.manipulators.items() if m.gripper))
+        height = build_part(part, self.cfg.parts[part])[0].extra["height"]
+        g = m.gripper.cfg
+
+        def top():  # the part's top 0.05 mm under the palm, its bottom below the fingers' middle
+            pos = p.getLinkState(m.body, m.palm_link, computeForwardKinematics=1, physicsClientId=self.client)[4]
+            return pos[0], pos[1], pos[2] - g.palm_size[2] / 2 - 0.05 - height
+        return top
+
     def _mount(self, camera: str, frame: str):
         """The world-pose function of the manipulator link a camera is mounted on (None: fixed)."""
         if not frame:
@@ -172,6 +216,8 @@ class Cell:
         p.stepSimulation(physicsClientId=self.client)
         for m in self.manipulators.values():
             m.after_step()
+        for d in self.dispensers.values():
+            d.step(self.dt)
         self.step_count += 1
 
     def settle(self, seconds: float) -> None:
@@ -202,6 +248,8 @@ class Cell:
             state[name] = {"closed": f.closed, "holding": ",".join(sorted(f.clamped))}
         for name, on in self.switches.items():
             state[name] = {"on": on}
+        for name, d in self.dispensers.items():
+            state[name] = {"on": d.on, "volume_nl": d.volume}
         state["lights"] = {name: light.intensity for name, light in self.lights.items()}
         return state
 

@@ -37,6 +37,15 @@ class Gripper:
             self._collide(self.parts[self.grasped], True)
             self._constraint, self.grasped, self._hold = None, None, None
 
+    def hold(self, name: str, radius: float) -> None:
+        """Start out holding a part that has been placed between the fingers: fingers closed on
+        its ``radius`` (mm), the grasp constraint made."""
+        for finger in self.m.finger_links:
+            p.resetJointState(self.m.body, finger, radius, physicsClientId=self.m.client)
+        self.closed = True
+        self._ref = [radius] * 2
+        self._attach(name, self.parts[name])
+
     def _collide(self, body: int, enable: bool) -> None:
         """Collisions between the palm and fingers and every link of a part (compounds have many)."""
         c = self.m.client

@@ -109,6 +109,14 @@ class Manipulator:
         if cfg.ft_sensor is not None:
             self.sensor = ForceTorqueSensor(client, self.body, self.palm_link, cfg.ft_sensor, dt)
         self._zeros = [0.0] * len(self.dof)
+        # calculateInverseDynamics takes gravity in the base frame as if the base were unrotated:
+        # for a turned base (a stage standing up) it runs with gravity expressed in that frame
+        self._gravity = self._base_gravity = None
+        if any(cfg.base_rpy):
+            e = p.getPhysicsEngineParameters(physicsClientId=client)
+            self._gravity = np.array([e["gravityAccelerationX"], e["gravityAccelerationY"], e["gravityAccelerationZ"]])
+            rot = np.array(p.getMatrixFromQuaternion(p.getQuaternionFromEuler(np.radians(cfg.base_rpy)))).reshape(3, 3)
+            self._base_gravity = rot.T @ self._gravity
         self._last_forces = list(self._zeros)  # joint forces applied in the last step
 
     # -- commanding ------------------------------------------------------------------------
@@ -138,8 +146,12 @@ class Manipulator:
 
     def apply_controls(self) -> None:
         q, qd = self.joint_positions()
+        if self._base_gravity is not None:
+            p.setGravity(*self._base_gravity, physicsClientId=self.client)
         ff = p.calculateInverseDynamics(self.body, q, self._zeros, self._zeros,
                                         physicsClientId=self.client)
+        if self._base_gravity is not None:
+            p.setGravity(*self._gravity, physicsClientId=self.client)
         forces = [s.update(self.dt, q[i], qd[i], ff[i]) for i, s in enumerate(self.servos)]
         if self.gripper is not None:
             n = len(self.servos)

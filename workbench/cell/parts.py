@@ -27,6 +27,7 @@ class PartConfig:
     yaw: float = 0.0  # deg
     color: list[float] = field(default_factory=lambda: [0.8, 0.5, 0.2, 1.0])
     friction: float = 0.5  # Bullet multiplies the two bodies' coefficients
+    held_by: str = ""  # a manipulator whose gripper holds the part at the start (then no support)
 
 
 @dataclass
@@ -34,6 +35,7 @@ class PegConfig(PartConfig):
     shape: str = "cylinder"  # cylinder | box (square section)
     radius: float = 4.0  # mm (half width for a box)
     length: float = 30.0  # mm
+    chamfer: float = 0.0  # mm x 45° at the top end (cylinders)
     mass: float = 0.02  # kg
 
 
@@ -66,13 +68,25 @@ def block(name: str, cfg: BlockConfig) -> BodySpec:
 
 def peg(name: str, cfg: PegConfig) -> BodySpec:
     color = tuple(cfg.color)
-    if cfg.shape == "cylinder":
-        shape = Shape("cylinder", (cfg.radius, cfg.length), color=color)
+    c = cfg.chamfer
+    if not 0 <= c < min(cfg.radius, cfg.length / 2):
+        raise ConfigError(f"cell.parts.{name}.chamfer", f"got {c}, expected 0 <= chamfer < radius and length / 2")
+    if cfg.shape == "cylinder" and c == 0:
+        shapes = (Shape("cylinder", (cfg.radius, cfg.length), color=color),)
+    elif cfg.shape == "cylinder":  # a 48-sided frustum for the chamfer on top (the body's first shape:
+        #                            it sits at the origin), an exact cylinder below
+        body = Shape("cylinder", (cfg.radius, cfg.length - c), position=(0.0, 0.0, -c / 2), color=color)
+        top, n = cfg.length / 2, 48
+        ring = [(r * math.cos(2 * math.pi * k / n), r * math.sin(2 * math.pi * k / n), z)
+                for r, z in ((cfg.radius - HULL_MARGIN, top - c), (cfg.radius - c, top)) for k in range(n)]
+        shapes = (Shape("convex", vertices=tuple(ring), color=color), body)
+    elif cfg.shape == "box" and c == 0:
+        shapes = (Shape("box", (cfg.radius, cfg.radius, cfg.length / 2), color=color),)
     elif cfg.shape == "box":
-        shape = Shape("box", (cfg.radius, cfg.radius, cfg.length / 2), color=color)
+        raise ConfigError(f"cell.parts.{name}.chamfer", "expected 0 for a box peg (chamfers are for cylinders)")
     else:
         raise ConfigError(f"cell.parts.{name}.shape", f"got {cfg.shape!r}, expected cylinder or box")
-    return BodySpec(name, (shape,), mass=cfg.mass, friction=cfg.friction,
+    return BodySpec(name, shapes, mass=cfg.mass, friction=cfg.friction,
                     extra={"bottom_offset": cfg.length / 2, "height": cfg.length,
                            "radius": cfg.radius, "outer_radius": cfg.radius})
 
