@@ -159,6 +159,7 @@ class CellConfig:
 class DemoConfig:
     name: str = "pick_insert"  # pick_insert | amp
     script: str = ""  # amp: run this AMP script file instead of a teacher's (`workbench run-script`)
+    skill: str = ""  # precision: execute this learned skill (a models/skill directory) instead of a teacher
     manipulator: str = "gantry"
     part: str = "peg"  # the part that is carried
     target: str = "hole"  # the part it is inserted into
@@ -252,6 +253,33 @@ class AmpDemoConfig:
 
 
 @dataclass
+class PrecisionDemoConfig:
+    """Scripted teachers of seed 001 (Algorithm 1): the teacher steps the robot and sets its
+    selective attention; demos ``full_demos`` and later only demonstrate the pose alignment, from
+    more widely varied starts (Fig. 8a's 7 + 7)."""
+
+    task: str = "sleeve_cavity"  # sleeve_cavity (9 stages, Fig. 7) | coil_cylinder (align, insert)
+    full_demos: int = 7  # demos 0 .. full_demos-1 demonstrate the whole skill
+    start_xy: float = 0.7  # mm, object 1's start offset from the target (uniform ±), full demos
+    start_xy_wide: float = 1.0  # mm, the alignment-only demos
+    start_gap: list[float] = field(default_factory=lambda: [1.2, 2.2])  # mm above object 2 (uniform)
+    start_tilt: float = 1.2  # deg, object 2's tilt about x and y (uniform ±)
+    target_gap: float = 0.6  # mm between object 1's end and object 2's end once aligned
+    gain: list[float] = field(default_factory=lambda: [0.25, 0.4])  # fraction of the error per step
+    tilt_gain: list[float] = field(default_factory=lambda: [0.2, 0.35])
+    max_step: float = 0.25  # mm per teacher step
+    step_noise: float = 0.03  # relative noise of a step (the teacher's hand)
+    tolerance: float = 0.004  # mm / deg: the teacher is satisfied within this
+    max_steps: int = 80  # per stage
+    insert_step: float = 0.05  # mm per step of a force-constrained insertion
+    insert_depth: float = 0.05  # mm left between the sleeve's bottom and manipulator 3's plate
+    lateral_force: float = 0.02  # N: above it the teacher corrects sideways during insertion
+    contact_force: float = 0.05  # N: the needle touches the module's top
+    glue_volume: float = 10.0  # nl dispensed at the joint
+    settle: float = 0.05  # s waited after each step before the state is read
+
+
+@dataclass
 class LearnConfig:
     """`workbench learn`: one model per skill and method, fitted on the segments of a run."""
 
@@ -265,6 +293,11 @@ class LearnConfig:
         "grasp": 35, "handover": 13, "alignment": 20, "insert1": 7, "insert2": 10})
     lwr_bandwidth: float = 1.0  # steps, Gaussian kernel width of LWR
     generate: str = "greedy"  # HMM generation: greedy (eq. 8-10 + stall rule) | viterbi
+    # seed 001 (demo=precision): Gaussians of the dynamical systems and of the coupled inferences
+    ifds_components: int = 3  # image feature dynamical system (section VII.B.2: K = 3)
+    fcm_components: int = 2  # force constrained motion (VII.B.4: K = 2)
+    coupled_components: int = 3  # coupled state inference (K = 3)
+    seds_max_iter: int = 500  # SEDS optimiser iterations (the paper's 500, objective mse)
 
 
 @dataclass
@@ -276,6 +309,15 @@ class EvaluateConfig:
     leave_one_part_out: bool = True
     closed_loop_seeds: int = 10  # gear-piece onto gear-shaft runs with the generated sequences
     closed_loop_part: str = "gear"  # the new part (of amp.parts, not in amp.order) they assemble
+    # seed 001: executions of the learned skill by Algorithm 2 (recorded like demonstrations)
+    executions: int = 3  # runs, from new start poses (demo numbers 1000 + i)
+    stages: int = 0  # actions of the skill's FSM to run; 0 = all
+    stop_threshold: float = 0.3  # ε: an action stops when ||ξ(t+1) - ξ(t)|| < ε (px; µm for motion)
+    max_steps: int = 120  # per action
+    perturb_step: int = 9  # at this step of the pose alignment object 2 is lifted suddenly (Fig. 9); -1 = never
+    perturb_lift: float = 0.15  # mm
+    position_gain: float = 1.0  # visual position controller: fraction of the image error per step
+    attitude_gain: float = 1.0  # visual attitude controller
 
 
 @dataclass
@@ -289,6 +331,7 @@ class Config:
     demo: DemoConfig = field(default_factory=DemoConfig)
     record: RecordConfig = field(default_factory=RecordConfig)
     amp: AmpDemoConfig = field(default_factory=AmpDemoConfig)
+    precision: PrecisionDemoConfig = field(default_factory=PrecisionDemoConfig)
     learn: LearnConfig = field(default_factory=LearnConfig)
     evaluate: EvaluateConfig = field(default_factory=EvaluateConfig)
 

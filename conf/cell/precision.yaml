@@ -26,14 +26,14 @@ manipulators:
     gripper:
       name: gripper1
       stroke: 2.2  # mm each finger opens from the centre line (the sleeve's radius is 1.65)
-      palm_size: [5.0, 5.0, 1.0]
-      finger_size: [1.2, 0.6, 2.0]
+      palm_size: [3.6, 3.6, 1.0]
+      finger_size: [1.2, 0.6, 1.2]  # short: 1.8 mm of the sleeve below them stays in view
       grip_force: 500.0
       max_velocity: 2.0
       mass: 0.005
       color: [0.1, 0.1, 0.12, 1.0]
   m2:  # manipulator 2: x, y, z translation, carries gripper 2 with the glue needle
-    base: [5.5, -5.5, 70.0]
+    base: [3.3, 0.0, 76.55]  # the needle in view: sharp in the side view, behind the sleeve in the mid view
     axes:
       x: {type: prismatic, axis: [1, 0, 0], limits: [-20, 20], max_velocity: 2, max_acceleration: 20,
           resolution: 0.001, mass: 0.3, size: [8, 8, 4], stiffness: 1.0e4, color: [0.2, 0.2, 0.22, 1.0]}
@@ -77,9 +77,9 @@ manipulators:
       f: {type: prismatic, axis: [0, 1, 0], limits: [-5, 5], max_velocity: 2, max_acceleration: 20,
           resolution: 0.001, mass: 0.2, size: [10, 30, 10], color: [0.12, 0.12, 0.14, 1.0]}
   focus_mid:
-    base: [-91.0, 0.0, 50.04]
+    base: [-92.17, 0.0, 40.445]
     axes:
-      f: {type: prismatic, axis: [0.98481, 0, -0.17365], limits: [-5, 5], max_velocity: 2, max_acceleration: 20,
+      f: {type: prismatic, axis: [0.99756, 0, -0.069756], limits: [-5, 5], max_velocity: 2, max_acceleration: 20,
           resolution: 0.001, mass: 0.2, size: [30, 10, 10], color: [0.12, 0.12, 0.14, 1.0]}
   focus_up:
     base: [60.0, 60.0, 118.85]
@@ -104,13 +104,13 @@ cameras:
     lights: [back_side]
     focus_distance: 91.0  # mm in front of the lens (the assembly axis at f = 0)
     depth_of_field: 0.4  # mm (Navitar 0.04-0.43 mm)
-    blur_per_mm: 4.0  # px of Gaussian sigma per mm outside the depth of field
-  mid:  # camera 1 (mid view, image 2 of the state): looks along +x, 10° from above
+    blur_per_mm: 2.0  # px of Gaussian sigma per mm outside the depth of field
+  mid:  # camera 1 (mid view, image 2 of the state): looks along +x, 4° from above
     width: 320
     height: 240
     fov_y: 3.6
     position: [0.0, 0.0, -8.0]
-    target: [98.481, 0.0, -25.365]
+    target: [99.756, 0.0, -14.976]
     up: [0.0, 0.0, 1.0]
     near: 40.0
     far: 400.0
@@ -120,7 +120,7 @@ cameras:
     lights: [back_mid]
     focus_distance: 92.4
     depth_of_field: 0.4
-    blur_per_mm: 4.0
+    blur_per_mm: 2.0
   up:  # camera 3 (up view): looks down on the objects from above, obliquely past manipulator 1
     width: 320
     height: 240
@@ -136,7 +136,7 @@ cameras:
     lights: [ring]
     focus_distance: 120.0
     depth_of_field: 0.4
-    blur_per_mm: 4.0
+    blur_per_mm: 2.0
   overview:
     width: 320
     height: 240
@@ -188,6 +188,6 @@ parts:
     length: 6.0
     mass: 0.0002
     held_by: m2
-    color: [0.75, 0.75, 0.78, 1.0]
+    color: [0.2, 0.2, 0.22, 1.0]  # dark steel: it shows against the backlights
 dispensers:
   glue: {tool: needle, rate: 20.0}  # nl/s while on; the dispensed volume is on /io

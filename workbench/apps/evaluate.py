@@ -50,7 +50,30 @@ def closed_loop(run_dir: Path, job, models: dict) -> dict | None:
     return run_closed_loop(run_dir, job, models, n_seeds)
 
 
+def evaluate_precision(run_dir: Path, job) -> Path:
+    """Seed 001: the skill (fitted now if models/skill is missing) executed and Table I measured."""
+    from ..eval.precision import VIEWS, evaluate_skill, write
+    from ..learn.precision import SKILL_DIR, learn_skill
+
+    if not (Path(run_dir) / SKILL_DIR / "skill.json").exists():
+        print("  models/skill missing: fitting it")
+        learn_skill(run_dir, job)
+    result = evaluate_skill(run_dir, job)
+    path = write(run_dir, result)
+    print(f"  executions: success rate {result['success_rate']:.2f}")
+    if result["table1"]:
+        for view in VIEWS:
+            row = result["table1"]["table"][view]
+            print(f"  {view:5s} position px rms {row['position_px']['rms']['mean']:.2f} max "
+                  f"{row['position_px']['max']['mean']:.2f} final {row['position_px']['final']['mean']:.2f} | "
+                  f"direction deg rms {row['direction_deg']['rms']['mean']:.3f} max "
+                  f"{row['direction_deg']['max']['mean']:.3f} final {row['direction_deg']['final']['mean']:.3f}")
+    return path
+
+
 def evaluate_run(run_dir: Path, job) -> Path:
+    if job.demo.name == "precision":
+        return evaluate_precision(run_dir, job)
     from ..amp.segment import run_segments
     from ..eval.amp import METHODS, evaluate
 

@@ -15,6 +15,10 @@ register()
 
 def learn_run(run_dir: Path, job) -> Path:
     """Fit and save the models of one run; returns its models directory."""
+    if job.demo.name == "precision":  # seed 001: action instances of the skill's stages
+        from ..learn.precision import learn_skill
+
+        return learn_skill(run_dir, job)
     from ..amp.segment import run_segments
     from ..learn.skills import describe, fit_skills, missing, save_models, settings
 

@@ -7,7 +7,7 @@
 from ..errors import ConfigError
 from .scripted import PHASES, DemoFailed, PickAndInsert
 
-DEMOS = ("pick_insert", "amp")
+DEMOS = ("pick_insert", "amp", "precision")
 
 
 def demonstrator(cfg, demo: int):
@@ -17,6 +17,14 @@ def demonstrator(cfg, demo: int):
         from .amp_demo import AmpDemo
 
         return AmpDemo.cell_config(cfg, demo), lambda cell, rng, stem: AmpDemo(cell, cfg, rng, demo, stem)
+    if cfg.demo.name == "precision" and cfg.demo.skill:
+        from ..control.execute import SkillExecutor
+
+        return cfg.cell, lambda cell, rng, stem: SkillExecutor(cell, cfg, rng, cfg.demo.skill)
+    if cfg.demo.name == "precision":
+        from .precision_teacher import PrecisionTeacher
+
+        return cfg.cell, lambda cell, rng, stem: PrecisionTeacher(cell, cfg, rng, demo)
     raise ConfigError("demo.name", f"got {cfg.demo.name!r}, expected one of {', '.join(DEMOS)}")
 
 

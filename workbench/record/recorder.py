@@ -59,7 +59,8 @@ class Sampler:
         dt = cell.dt
         self.state_every = _period(rates.state, dt, "record.rates.state")
         self.wrench_every = _period(rates.wrench, dt, "record.rates.wrench")
-        self.camera_every = {n: _period(c.cfg.rate, dt, f"cell.cameras.{n}.rate") for n, c in cell.cameras.items()}
+        self.camera_every = {n: _period(c.cfg.rate, dt, f"cell.cameras.{n}.rate")
+                             for n, c in cell.cameras.items() if c.cfg.rate != 0}  # rate 0: on demand
 
     def now(self) -> tuple[int, int]:
         step = self.cell.step_count
@@ -85,13 +86,25 @@ class Sampler:
                     self.emit(f"/wrench/{s.name}{suffix}", payload)
         for name, every in self.camera_every.items():
             if step % every == 0:
-                cam = cell.cameras[name]
-                self.emit(f"/camera/{name}/image", {"image": cam.render(cell.lights), "frame_id": f"camera/{name}",
-                                                    "format": cam.cfg.encoding, "quality": cam.cfg.jpeg_quality})
-                P = np.c_[cam.K, np.zeros(3)]
-                self.emit(f"/camera/{name}/calibration", {"frame_id": f"camera/{name}", "width": cam.width,
-                                                          "height": cam.height, "K": cam.K.ravel().tolist(),
-                                                          "P": P.ravel().tolist()})
+                self._image(name)
+
+    def _image(self, name: str) -> np.ndarray:
+        cam = self.cell.cameras[name]
+        image = cam.render(self.cell.lights)
+        self.emit(f"/camera/{name}/image", {"image": image, "frame_id": f"camera/{name}",
+                                            "format": cam.cfg.encoding, "quality": cam.cfg.jpeg_quality})
+        P = np.c_[cam.K, np.zeros(3)]
+        self.emit(f"/camera/{name}/calibration", {"frame_id": f"camera/{name}", "width": cam.width,
+                                                  "height": cam.height, "K": cam.K.ravel().tolist(),
+                                                  "P": P.ravel().tolist()})
+        return image
+
+    def capture(self, names=None) -> dict[str, np.ndarray]:
+        """Render and record the on-demand cameras (rate 0), or ``names``, now; returns the images
+        (a teacher's or a controller's vision works on exactly what is recorded)."""
+        if names is None:
+            names = [n for n, c in self.cell.cameras.items() if c.cfg.rate == 0]
+        return {name: self._image(name) for name in names}
 
     def log(self, level: str, message: str) -> None:
         self.emit("/log", {"level": level, "message": message, "name": "workbench.record"})
@@ -140,6 +153,8 @@ def record_demo(cfg, demo: int, stem: Path, writer: Writer, progress=None,
     try:
         teacher = make_teacher(cell, np.random.default_rng([seed, demo, 1]), stem)
         sampler = Sampler(cell, cfg.record.rates, writer)
+        if hasattr(teacher, "capture"):  # a teacher that looks through on-demand cameras
+            teacher.capture = sampler.capture
         specs = []
         if cfg.record.mcap:
             specs.append(dict(type="mcap", path=str(stem.with_suffix(".mcap")), config_yaml=config_yaml,

@@ -9,11 +9,12 @@ import rerun.blueprint as rrb
 
 from .topics import AMP_MOTION, spec_for
 
-NON_SPATIAL = ("/wrench/**", "/joint_states/**", "/io/**", "/events/**", "/log/**", "/amp/**")
+NON_SPATIAL = ("/wrench/**", "/joint_states/**", "/io/**", "/events/**", "/log/**", "/amp/**", "/demo/**")
 AMP_TOPIC = "/amp/instruction"
+DEMO_STATE = "/demo/state"
 
 
-def blueprint(cameras: list[str], sensors: list[str], amp: bool = False) -> rrb.Blueprint:
+def blueprint(cameras: list[str], sensors: list[str], amp: bool = False, demo: bool = False) -> rrb.Blueprint:
     scene = rrb.Spatial3DView(name="cell", origin="/", contents=["+ /**"] + [f"- {p}" for p in NON_SPATIAL])
     views = [rrb.Spatial2DView(name=c, origin=f"/camera/{c}/image") for c in cameras]
     whole = rrb.TimeAxis(view_range=rrb.TimeRange(start=rrb.TimeRangeBoundary.infinite(),
@@ -23,7 +24,10 @@ def blueprint(cameras: list[str], sensors: list[str], amp: bool = False) -> rrb.
              for s in sensors]
     if amp:
         plots.append(rrb.TimeSeriesView(name="AMP motion", origin=AMP_MOTION, axis_x=whole))
-    logs = rrb.TextLogView(name="events", origin="/", contents=["/events", "/log", AMP_TOPIC])
+    if demo:  # seed 001: the attended state variables and the segment index
+        plots.append(rrb.TimeSeriesView(name="state", origin="/demo", axis_x=whole))
+    logs = rrb.TextLogView(name="events", origin="/", contents=["/events", "/log", AMP_TOPIC, "/demo/attention",
+                                                                "/demo/segment"])
     right = rrb.Vertical(*([rrb.Horizontal(*views)] if views else []), *plots, logs)
     return rrb.Blueprint(rrb.Horizontal(scene, right, column_shares=[3, 2]), collapse_panels=True)
 
@@ -45,6 +49,8 @@ class RerunSink:
         self._seen.add(topic)
         if first and topic == AMP_TOPIC:  # an AMP demo: the blueprint gains the motion plot
             self.rec.send_blueprint(blueprint(self.cameras, self.sensors, amp=True))
+        if first and topic == DEMO_STATE:  # a seed 001 demo: it gains the state plot
+            self.rec.send_blueprint(blueprint(self.cameras, self.sensors, demo=True))
         spec_for(topic).kind.to_rerun(self.rec, topic, payload, first)
 
     def close(self) -> None:

@@ -1,0 +1,78 @@
+"""Accuracy and speed of ``workbench.vision.features`` on real renders of the precision cell.
+
+Accuracy: ``--poses`` random poses (the scene of ``tests/test_features.py``: sleeve offsets x, y
+uniform in +-1.5 mm, gap between the sleeve's bottom and the cavity's top uniform in
+``--gap`` mm, cavity tilts rx, ry uniform in +-1.5 deg); the sleeve's bottom end and the cavity's
+top end in the side and mid views, each ROI from a ``Tracker`` started at the truth displaced by up
+to 4 px. Errors against ``ground_truth`` plus the renderer's ``RENDER_OFFSET``: u, v (px), θ
+(deg): rms, max |.|, mean; and how often the feature was not found.
+
+Speed: median wall time of one ``extract`` (one thread).
+
+    .venv/bin/python bench/vision_features.py [--poses 30] [--seed 0] [--gap 1.0 2.0]
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+import tests.test_features as scene  # noqa: E402  (the tests' scene, not a copy of it)
+from workbench.vision import features as F  # noqa: E402
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--poses", type=int, default=30)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--gap", type=float, nargs=2, default=list(scene.GAP), metavar=("MIN", "MAX"))
+    args = ap.parse_args()
+    scene.GAP = tuple(args.gap)
+    rng = np.random.default_rng(args.seed)
+    cell = scene.precision_cell()
+    try:
+        gap0 = scene.home_gap(cell)
+        errors = {(v, p): [] for v in scene.VIEWS for p, _, _ in scene.OBJECTS}
+        missed = dict.fromkeys(errors, 0)
+        times = []
+        for _ in range(args.poses):
+            scene.place(cell, gap0, *scene.random_pose(rng))
+            images = scene.render(cell)
+            for key, (feature, truth) in scene.measure(cell, images, rng).items():
+                if feature is None:
+                    missed[key] += 1
+                else:
+                    errors[key].append(scene.error(feature, truth))
+            for view in scene.VIEWS:  # timing: one extraction per object and view
+                for part, end, size in scene.OBJECTS:
+                    gt = F.ground_truth(cell.cameras[view], cell.parts[part], end)
+                    roi = F.Tracker(end, size, start=(gt.u, gt.v)).roi
+                    t = time.perf_counter()
+                    F.extract(images[view], roi, end)
+                    times.append(time.perf_counter() - t)
+    finally:
+        cell.close()
+    print(f"{args.poses} poses, seed {args.seed}, gap {args.gap[0]}-{args.gap[1]} mm; errors u, v px, θ deg")
+    print(f"{'view':5} {'object':7} {'rms u':>6} {'rms v':>6} {'rms θ':>6} {'max u':>6} {'max v':>6} "
+          f"{'max θ':>6} {'mean u':>7} {'mean v':>7} {'mean θ':>7} missed")
+    for (view, part), e in errors.items():
+        e = np.array(e).reshape(-1, 3)
+        if len(e) == 0:
+            print(f"{view:5} {part:7} (never found)")
+            continue
+        rms, mx, mean = np.sqrt((e ** 2).mean(0)), np.abs(e).max(0), e.mean(0)
+        print(f"{view:5} {part:7} " + " ".join(f"{x:6.2f}" for x in (*rms, *mx))
+              + " " + " ".join(f"{x:7.2f}" for x in mean) + f" {missed[view, part]:6d}")
+    print(f"extract: median {np.median(times) * 1e3:.1f} ms, max {np.max(times) * 1e3:.1f} ms per call "
+          f"({len(times)} calls, ROI {scene.OBJECTS[0][2]} / {scene.OBJECTS[1][2]} px)")
+
+
+if __name__ == "__main__":
+    main()

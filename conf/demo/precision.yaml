@@ -1,0 +1,7 @@
+# Seed 001's demonstrations by Algorithm 1 (stepping mode, selective attention) on the precision
+# cell; the teacher's settings are the experiment's `precision` node (workbench.config.PrecisionDemoConfig).
+defaults:
+  - schema
+  - _self_
+
+name: precision

@@ -1,0 +1,259 @@
+"""Contour-primitive features (``workbench.vision.features``) on real renders of the precision cell:
+the sleeve's bottom end and the cavity's top end in the side and mid views, against the truth
+projected from the parts' poses (plus the renderer's constant offset ``RENDER_OFFSET``).
+
+The scene helpers here are also ``bench/vision_features.py``'s."""
+
+from __future__ import annotations
+
+import math
+
+import cv2
+import numpy as np
+import pytest
+
+from tests.conftest import make_config
+from workbench.cell import Cell
+from workbench.vision import features as F
+
+VIEWS = ("side", "mid")
+OBJECTS = (("sleeve", "bottom", (190, 100)), ("cavity", "top", (170, 100)))  # part, end, ROI size
+BACKLIGHTS = ("back_side", "back_mid")
+# random poses: sleeve offsets (m1 x, y) within +-1.5 mm, gap between the sleeve's bottom and the
+# cavity's top 1.0-2.0 mm (below about 0.7 mm the sleeve's front rim hides the cavity's back rim
+# in the mid view, which looks 10° down), cavity tilts (m3 rx, ry) within +-1.5°
+OFFSET, GAP, TILT = 1.5, (1.0, 2.0), 1.5
+# |extracted - truth| limits, px, px, deg: the largest errors measured over 50 random poses (see
+# bench/vision_features.py and the README) with a margin. Dominant terms: edge quantization (the
+# renderer does not antialias), the cavity's lit chamfer in the side view (the end can be found
+# at the chamfer's base, 4 px in), TinyRenderer's tessellation of the cavity cylinder in the mid
+# view (its silhouette steps by 1-2 px: about -1° in θ, depending on the cavity's rz).
+TOLERANCE = {("side", "sleeve"): (1.0, 1.5, 0.3), ("side", "cavity"): (1.2, 4.0, 1.2),
+             ("mid", "sleeve"): (1.6, 3.0, 1.8), ("mid", "cavity"): (1.2, 2.5, 2.0)}
+# px, px, deg: a feature's largest change with the backlights scaled (measured 0.14 at 0.4; at 1.6
+# the background saturates at 255, which distorts the profiles: up to 0.58 px, the cavity's v)
+LIGHT_TOLERANCE = {0.4: (0.3, 0.3, 0.3), 1.6: (0.6, 0.9, 0.6)}
+
+
+def precision_cell() -> Cell:
+    cfg = make_config("cell=precision")
+    cell = Cell(cfg.physics, cfg.cell, seed=0)
+    cell.settle(0.5)
+    return cell
+
+
+def home_gap(cell: Cell) -> float:
+    """Gap (mm) between the sleeve's bottom and the cavity's top with m1 and m3 at home: measured
+    on the first call (on a fresh cell), then remembered on the cell."""
+    if not hasattr(cell, "_features_home_gap"):
+        cell._features_home_gap = cell.parts["sleeve"].pose()[0][2] - cell.parts["cavity"].top
+    return cell._features_home_gap
+
+
+def place(cell: Cell, gap0: float, x: float, y: float, gap: float, rx: float, ry: float) -> None:
+    """Move the sleeve (m1, relative to home) and tilt the cavity (m3), and wait until at rest."""
+    cell.manipulators["m3"].move(rx=rx, ry=ry)
+    cell.manipulators["m1"].move(x=x, y=y, z=gap - gap0)
+    for _ in range(40):
+        cell.settle(0.25)
+        if cell.manipulators["m1"].settled(0.002) and cell.manipulators["m3"].settled(0.002):
+            return
+    raise AssertionError(f"the manipulators did not settle at x={x}, y={y}, gap={gap}, rx={rx}, ry={ry}")
+
+
+def random_pose(rng: np.random.Generator) -> tuple[float, float, float, float, float]:
+    x, y = rng.uniform(-OFFSET, OFFSET, 2)
+    rx, ry = rng.uniform(-TILT, TILT, 2)
+    return float(x), float(y), float(rng.uniform(*GAP)), float(rx), float(ry)
+
+
+def measure(cell: Cell, images: dict, rng: np.random.Generator | None = None, guess_px: float = 4.0):
+    """{(view, part): (extracted Feature or None, truth Feature with RENDER_OFFSET added)}; each
+    ROI from a Tracker started at the truth displaced by up to ``guess_px`` (a nominal-pose guess)."""
+    out = {}
+    for view in VIEWS:
+        cam = cell.cameras[view]
+        for part, end, size in OBJECTS:
+            gt = F.ground_truth(cam, cell.parts[part], end)
+            gt = F.Feature(gt.u + F.RENDER_OFFSET[0], gt.v + F.RENDER_OFFSET[1], gt.theta, width=gt.width)
+            d = rng.uniform(-guess_px, guess_px, 2) if rng is not None else (0.0, 0.0)
+            tracker = F.Tracker(end, size, start=(gt.u + d[0], gt.v + d[1]))
+            out[view, part] = (tracker.update(images[view]), gt)
+    return out
+
+
+def render(cell: Cell) -> dict:
+    return {view: cell.cameras[view].render(cell.lights) for view in VIEWS}
+
+
+def error(feature: F.Feature, truth: F.Feature) -> np.ndarray:
+    e = feature.as_array() - truth.as_array()
+    e[2] = (e[2] + 90.0) % 180.0 - 90.0
+    return e
+
+
+@pytest.fixture(scope="module")
+def cell():
+    c = precision_cell()
+    home_gap(c)
+    yield c
+    c.close()
+
+
+@pytest.fixture(scope="module")
+def poses(cell):
+    """10 random poses: [(pose, images, measurements)]."""
+    rng = np.random.default_rng(7)
+    gap0 = home_gap(cell)
+    out = []
+    for _ in range(10):
+        pose = random_pose(rng)
+        place(cell, gap0, *pose)
+        images = render(cell)
+        out.append((pose, images, measure(cell, images, rng)))
+    return out
+
+
+# -- on renders of the precision cell -------------------------------------------------------------
+
+def test_features_match_the_truth_at_random_poses(poses):
+    errors = {key: [] for key in TOLERANCE}
+    for pose, _, found in poses:
+        for key, (feature, truth) in found.items():
+            assert feature is not None, f"{key} not found at pose {np.round(pose, 3)}"
+            e = error(feature, truth)
+            assert np.all(np.abs(e) <= TOLERANCE[key]), (
+                f"{key} at pose {np.round(pose, 3)}: error {e.round(3)} (u, v px, θ deg), limit {TOLERANCE[key]}")
+            assert feature.contrast > 50 and sum(feature.edges_used) > 60
+            errors[key].append(e)
+    for key, e in errors.items():  # the rms is well inside the limits too
+        rms = np.sqrt(np.mean(np.square(e), axis=0))
+        assert np.all(rms <= 0.6 * np.asarray(TOLERANCE[key])), (key, rms)
+
+
+def test_aligned_objects_have_the_same_angle(cell):
+    """The paper's 90.002°: untilted, both objects' axes are (about) vertical in both views. (The
+    cavity may keep a tilt of ~0.2° in its holder after the random poses' tilts.)"""
+    place(cell, home_gap(cell), 0.0, 0.0, 1.5, 0.0, 0.0)
+    for (view, part), (feature, truth) in measure(cell, render(cell)).items():
+        assert truth.theta == pytest.approx(90.0, abs=0.05 if part == "sleeve" else 0.4), (view, part)
+        limit = 0.3 if part == "sleeve" else TOLERANCE[view, part][2]
+        assert feature.theta == pytest.approx(truth.theta, abs=limit), (view, part)
+
+
+@pytest.mark.parametrize("scale", [0.4, 1.6])
+def test_robust_to_the_light_level(cell, poses, scale):
+    pose, images, found = poses[0]
+    place(cell, home_gap(cell), *pose)
+    try:
+        for name in BACKLIGHTS:
+            cell.lights[name].set(scale)
+        dimmed = render(cell)
+    finally:
+        for name in BACKLIGHTS:
+            cell.lights[name].set(1.0)
+    assert abs(dimmed["side"].mean() - images["side"].mean()) > 20  # the light level did change
+    again = measure(cell, dimmed)
+    for key, (feature, _) in found.items():
+        other = again[key][0]
+        assert other is not None, key
+        e = error(other, feature)
+        assert np.all(np.abs(e) <= LIGHT_TOLERANCE[scale]), (key, scale, e.round(3))
+
+
+def test_lights_off_gives_none(cell, poses):
+    pose, _, found = poses[0]
+    place(cell, home_gap(cell), *pose)
+    try:
+        for name in BACKLIGHTS:
+            cell.lights[name].set(0.0)
+        dark = render(cell)
+    finally:
+        for name in BACKLIGHTS:
+            cell.lights[name].set(1.0)
+    for view in VIEWS:
+        assert dark[view].max() == 0
+    for key, (feature, truth) in measure(cell, dark).items():
+        assert feature is None, key
+
+
+def test_tracker_follows_a_sequence(cell):
+    """Started from the nominal pose's projection, the tracker keeps the sleeve's feature while the
+    sleeve steps sideways 0.15 mm (6 px) per image."""
+    gap0 = home_gap(cell)
+    place(cell, gap0, -0.6, 0.0, 1.5, 0.0, 0.0)
+    cam, sleeve = cell.cameras["side"], cell.parts["sleeve"]
+    start = F.ground_truth(cam, sleeve, "bottom")
+    tracker = F.Tracker("bottom", (190, 100), start=(start.u, start.v))
+    for k in range(1, 9):
+        place(cell, gap0, -0.6 + 0.15 * k, 0.0, 1.5, 0.0, 0.0)
+        feature = tracker.update(cam.render(cell.lights))
+        truth = F.ground_truth(cam, sleeve, "bottom")
+        assert feature is not None, k
+        assert abs(feature.u - truth.u - F.RENDER_OFFSET[0]) < 1.0
+        assert abs(feature.v - truth.v - F.RENDER_OFFSET[1]) < 1.5
+    assert tracker.centre == (feature.u, feature.v)
+
+
+# -- on synthetic images -----------------------------------------------------------------------
+
+def synthetic(theta_deg: float, end: str, width: float = 100.0, level=(60.0, 220.0), blur: float = 2.0,
+              size=(320, 240), tip=(160.3, 120.7), ss: int = 8):
+    """A dark bar (an object's silhouette) on a bright field, supersampled: axis at θ, its end's
+    midpoint at ``tip``, the object lying away from the end."""
+    w, h = size
+    yy, xx = np.mgrid[:h * ss, :w * ss]
+    px, py = (xx + 0.5) / ss, (yy + 0.5) / ss
+    t = math.radians(theta_deg)
+    up = np.array([math.cos(t), -math.sin(t)])  # along the axis, image up for 0 < θ < 180
+    inward = up if end == "bottom" else -up
+    along = (px - tip[0]) * inward[0] + (py - tip[1]) * inward[1]
+    across = (px - tip[0]) * inward[1] - (py - tip[1]) * inward[0]
+    inside = (along >= 0) & (np.abs(across) <= width / 2)
+    img = np.where(inside, level[0], level[1]).astype(np.float32)
+    img = cv2.resize(img, (w, h), interpolation=cv2.INTER_AREA)
+    if blur > 0:
+        img = cv2.GaussianBlur(img, (0, 0), blur)
+    return np.clip(img, 0, 255).astype(np.uint8)
+
+
+@pytest.mark.parametrize("end", F.ENDS)
+@pytest.mark.parametrize("theta", [84.0, 90.0, 93.5])
+def test_synthetic_bar(end, theta):
+    img = synthetic(theta, end)
+    tip = (160.3, 120.7)
+    roi = (tip[0] - 80, tip[1] - 90, tip[0] + 80, tip[1] + 12) if end == "bottom" else \
+        (tip[0] - 80, tip[1] - 12, tip[0] + 80, tip[1] + 90)
+    f = F.extract(img, roi, end)
+    assert f is not None
+    assert f.u == pytest.approx(tip[0], abs=0.1) and f.v == pytest.approx(tip[1], abs=0.1)
+    assert f.theta == pytest.approx(theta, abs=0.05)
+    assert f.width == pytest.approx(100.0, abs=0.3)
+    assert f.contrast == pytest.approx(160.0, abs=10)
+    # the same at another light level and from an RGB image
+    g = F.extract(np.dstack([(img * 0.4).astype(np.uint8)] * 3), roi, end)
+    assert np.allclose(g.as_array(), f.as_array(), atol=0.1)
+
+
+def test_none_without_an_object_or_contrast():
+    flat = np.full((240, 320), 200, np.uint8)
+    assert F.extract(flat, (40, 40, 280, 200), "bottom") is None
+    assert F.extract(np.zeros((240, 320, 3), np.uint8), (40, 40, 280, 200), "top") is None
+    faint = synthetic(90.0, "bottom", level=(200.0, 212.0))
+    assert F.extract(faint, (80, 30, 240, 133), "bottom") is None
+    assert F.extract(synthetic(90.0, "bottom"), (400, 300, 500, 400), "bottom") is None  # outside
+    with pytest.raises(ValueError):
+        F.extract(flat, (0, 0, 100, 100), "side")
+
+
+def test_fold_theta_and_tracker_roi():
+    assert F.fold_theta((0, -1)) == pytest.approx(90.0) and F.fold_theta((0, 1)) == pytest.approx(90.0)
+    assert F.fold_theta((1, -1)) == pytest.approx(45.0) and F.fold_theta((-1, -1)) == pytest.approx(135.0)
+    assert F.fold_theta((-1, 0)) == pytest.approx(180.0) and F.fold_theta((1, 0)) == pytest.approx(180.0)
+    t = F.Tracker("bottom", (100, 60), start=(50.0, 80.0), margin=10)
+    assert t.roi == (0, 30, 100, 90)
+    t = F.Tracker("top", (100, 60), start=(50.0, 80.0), margin=10)
+    assert t.roi == (0, 70, 100, 130)
+    assert np.array_equal(F.Feature(1.0, 2.0, 90.0).as_array(), [1.0, 2.0, 90.0])
+    with pytest.raises(ValueError):
+        F.Tracker("bottom").roi

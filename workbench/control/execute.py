@@ -1,0 +1,233 @@
+"""Seed 001's action execution (Algorithm 2) and the skill's finite state machine.
+
+Each action instance reads the current state from the sensing system, transforms it into its
+reference frame, subtracts the target, updates the state by its dynamical system, infers the
+coupled state, adds the target back, transforms back and sends both as references to the lower
+controllers; it stops when ||ξ(t+1) - ξ(t)|| < ε. The FSM runs the actions in order, moving on
+when one succeeds. Executions are recorded like demonstrations (``/demo/attention``,
+``/demo/segment``, ``/demo/state`` with the references sent as ``ref_*``), so the same readers,
+segmenters and reports apply.
+
+``simulate`` is the simulation mode of section V.C: perfect tracking from the start images, the
+predicted trajectories drawn on them.
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+from ..demo.attention import AttentionLog, Stage
+from ..demo.precision_teacher import FORCE_SENSOR, TASKS, VIEWS, end_point, start_pose, world_force
+from ..learn.action_models import frames_on, image_state, load_skill
+from ..vision.epipolar import projection
+from ..vision.features import fold_theta
+from ..vision.frames import EpipolarState
+from ..vision.objects import TwoViews
+from .visual import AttitudeController, PositionController, triangulate
+
+STIFFNESS = 10.0  # mN/µm, the compliant motion controller's k (section VII.B.5)
+
+
+def image_references(action, F, values: dict, x_next: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Back from the action's frames to the images: object 1's reference [u1, v1, u2, v2] px (v1 by
+    eq. 11) and object 2's reference axis angles [θ1, θ2] (deg), for the next DS state x_next
+    (relative to the target)."""
+    on2, on1 = frames_on(values["Ip2"], values["Id2"]), frames_on(values["Ip1"], values["Id1"])
+    full = EpipolarState(F, *on2).complete(x_next + np.asarray(action.target))
+    px = np.r_[on2[0].from_frame(full[:2]), on2[1].from_frame(full[2:])]
+    phi = action.coupled.infer(x_next)
+    theta = np.array([fold_theta(np.array([np.cos(np.radians(a)), -np.sin(np.radians(a))]))
+                      for a in (on1[i].angle_from_frame(phi[i]) for i in (0, 1))])
+    return px, theta
+
+
+def simulate(action, values: dict, n_steps: int = 200, eps: float = 0.3) -> dict:
+    """Simulation mode: the lower controllers track perfectly and object 2 stands still, so the
+    DS runs on its own from the state at ``values`` (the start images' features). Returns the
+    predicted ξ, object 1's pixel trajectory in each view and object 2's angles."""
+    F = np.asarray(action.params["F"])
+    xi, _ = image_state(F, *(np.asarray(values[k]) for k in ("Ip1", "Id1", "Ip2", "Id2")))
+    target = np.asarray(action.target)
+    x = xi - target
+    xs, pxs, thetas = [xi], [np.asarray(values["Ip1"], float)], [np.asarray(values["Id2"], float)]
+    current = dict(values)
+    for _ in range(n_steps):
+        x_next = x + action.seds.predict(x[None])[0]
+        px, theta = image_references(action, F, current, x_next)
+        current = {**current, "Ip1": px.tolist(), "Id2": theta.tolist()}
+        xs.append(x_next + target)
+        pxs.append(px)
+        thetas.append(theta)
+        if np.linalg.norm(x_next - x) < eps:
+            break
+        x = x_next
+    return {"xi": np.array(xs), "px": np.array(pxs), "theta": np.array(thetas)}
+
+
+def draw(image: np.ndarray, points: np.ndarray, color=(255, 0, 255)) -> np.ndarray:
+    """The image with a trajectory (n, 2 px) drawn on it: a polyline, the start and end marked."""
+    out = np.ascontiguousarray(image.copy())
+    pts = np.round(np.asarray(points) * 4).astype(np.int32)  # 2 bits of sub-pixel precision
+    cv2.polylines(out, [pts.reshape(-1, 1, 2)], False, color, 1, cv2.LINE_AA, shift=2)
+    cv2.circle(out, tuple(int(v) for v in np.round(points[0])), 3, (0, 200, 0), 1, cv2.LINE_AA)
+    cv2.circle(out, tuple(int(v) for v in np.round(points[-1])), 3, color, -1, cv2.LINE_AA)
+    return out
+
+
+class SkillExecutor:
+    """Runs a learned skill (``workbench learn``'s models/skill) on the precision cell, from a
+    seeded start pose like a demonstration's. ``evaluate`` settings: stages, stop_threshold,
+    max_steps, perturb_step, perturb_lift, gains."""
+
+    capture = None  # set by the recorder
+
+    def __init__(self, cell, cfg, rng: np.random.Generator, skill_dir):
+        self.cell, self.ev, self.rng = cell, cfg.evaluate, rng
+        self.actions = load_skill(skill_dir)
+        if self.ev.stages > 0:
+            self.actions = self.actions[: self.ev.stages]
+        stages = TASKS[cfg.precision.task]
+        self.start = start_pose(cell, cfg.precision, stages[0], rng, wide=True)
+        self.vision = TwoViews([cell.cameras[v] for v in VIEWS])
+        self.result: dict = {"task": cfg.precision.task, "start": self.start, "actions": []}
+
+    def _images(self) -> list[np.ndarray]:
+        images = self.capture() if self.capture is not None else {
+            v: self.cell.cameras[v].render(self.cell.lights) for v in VIEWS}
+        return [images[v] for v in VIEWS]
+
+    def _wait(self, tick, names, limit: float = 2.0) -> None:
+        cell = self.cell
+        for _ in range(int(limit / cell.dt)):
+            if all(cell.manipulators[n].settled(0.0005) for n in names if n in cell.manipulators):
+                break
+            tick()
+        for _ in range(int(0.05 / cell.dt)):
+            tick()
+
+    def _move(self, name: str, **delta) -> None:
+        m = self.cell.manipulators[name]
+        targets = {a: s.target / s.scale for a, s in zip(m.axis_names, m.servos)}
+        m.move(**{a: targets[a] + d for a, d in delta.items()})
+
+    def run(self, tick, phase, emit) -> dict:
+        log = AttentionLog(emit, lambda: self.cell.time)
+        ok = True
+        try:
+            for action in self.actions:  # the FSM: the next node once this action has succeeded
+                phase(action.name)
+                attention = {"image_feature_guided": ("Ip1", "Id1", "Ip2", "Id2"), "force_constrained": ("m", "f"),
+                             "grip": ("grip",), "glue": ("glue",)}[action.action_class]
+                log.attend(Stage(action.name, attention, tuple(action.controllers),
+                                 tuple(action.objects.get(k, "") for k in sorted(action.objects))))
+                run = {"image_feature_guided": self._image_action, "force_constrained": self._force_action,
+                       "grip": self._grip_action, "glue": self._glue_action}[action.action_class]
+                outcome = run(action, log, tick)
+                self.result["actions"].append({"index": action.index, "name": action.name, **outcome})
+                if not outcome["ok"]:
+                    ok = False
+                    break
+        finally:
+            log.close()
+        first = self.actions[0].objects
+        self.result.update(assembly_state(self.cell, first["1"], first["2"]), inserted=ok)
+        return self.result
+
+    # -- image feature guided motion (section V.C) --------------------------------------------
+    def _image_action(self, action, log, tick) -> dict:
+        cell, ev = self.cell, self.ev
+        parts = [cell.parts[action.objects[k]] for k in ("1", "2")]
+        self.vision.start(*parts)
+        F = np.asarray(action.params["F"])
+        Ps = [projection(cell.cameras[v]) for v in VIEWS]
+        mover = action.controllers[0]
+        position = PositionController(*Ps, gain=ev.position_gain)
+        attitude = None
+        if "m3" in action.controllers:
+            attitude = AttitudeController(*Ps, cell.manipulators["m3"].cfg, gain=ev.attitude_gain)
+        target, ref = np.asarray(action.target), {}
+        perturb = ev.perturb_step if action.index == 0 else -1
+        for t in range(ev.max_steps):
+            if t == perturb:  # object 2 lifted suddenly (Fig. 9)
+                self._move("m3", z=ev.perturb_lift)
+                self._wait(tick, ("m3",))
+            values = self.vision.read(self._images())
+            if values is None:
+                return {"ok": False, "steps": t, "error": "the vision lost the objects"}
+            xi, _ = image_state(F, *(np.asarray(values[k]) for k in ("Ip1", "Id1", "Ip2", "Id2")))
+            log.state(values, xi=xi.tolist(), **ref)
+            x = xi - target
+            x_next = x + action.seds.predict(x[None])[0]
+            if np.linalg.norm(x_next - x) < ev.stop_threshold:
+                return {"ok": True, "steps": t, "final_xi": xi.tolist(), "error_px": (xi - target).tolist()}
+            px, theta = image_references(action, F, values, x_next)
+            ref = {"ref_Ip1": px.tolist(), "ref_Id2": theta.tolist(), "ref_xi": (x_next + target).tolist()}
+            step = position.step(values["Ip1"], px)
+            self._move(mover, **dict(zip("xyz", step)))
+            if attitude is not None:
+                m3 = cell.manipulators["m3"]
+                q = [s.target / s.scale for s in m3.servos]
+                X2 = triangulate(*Ps, values["Ip2"][:2], values["Ip2"][2:])
+                dq = attitude.step(q, X2, values["Id2"], theta)
+                self._move("m3", rx=dq[0], ry=dq[1])
+            self._wait(tick, action.controllers)
+        return {"ok": False, "steps": ev.max_steps, "error": f"not converged in {ev.max_steps} steps"}
+
+    # -- force constrained motion (section VI.C, constant stiffness: Λ = I) ----------------------
+    def _force_action(self, action, log, tick) -> dict:
+        cell, ev = self.cell, self.ev
+        mover = action.controllers[0]
+        m = cell.manipulators[mover]
+        tare = np.asarray(cell.manipulators[FORCE_SENSOR].sensor.filtered[:3]).copy()
+
+        def encoders():
+            q, _ = m.joint_positions()
+            return np.array([m.servos[i].encoder(q[i]) for i in range(3)]) * 1e3  # µm
+
+        start, target, ref = encoders(), np.asarray(action.target), {}
+        for t in range(ev.max_steps):
+            xi_m, f = encoders() - start, world_force(cell, tare) * 1e3  # µm, mN
+            log.state({"m": (start + xi_m) * 1e-9, "f": f * 1e-3}, **ref)
+            x = xi_m - target
+            x_next = x + action.seds.predict(x[None])[0]
+            if np.linalg.norm(x_next - x) < ev.stop_threshold:
+                return {"ok": True, "steps": t, "final_um": xi_m.tolist()}
+            f_ref = action.coupled.infer(x_next)
+            # eq. 13 with Λ = I: the DS step, plus giving way to the force error through the stiffness
+            step = (x_next - x) + (f - f_ref) / STIFFNESS
+            ref = {"ref_m": ((start + x_next + target) * 1e-9).tolist(), "ref_f": (f_ref * 1e-3).tolist()}
+            self._move(mover, **dict(zip("xyz", step * 1e-3)))
+            self._wait(tick, (mover,))
+        return {"ok": False, "steps": ev.max_steps, "error": f"not converged in {ev.max_steps} steps"}
+
+    # -- grip and glue -------------------------------------------------------------------------
+    def _grip_action(self, action, log, tick) -> dict:
+        gripper = next(m.gripper for m in self.cell.manipulators.values()
+                       if m.gripper is not None and m.gripper.cfg.name == action.controllers[0])
+        log.state({"grip": [float(gripper.closed)]})
+        (gripper.close if action.params["closed"] else gripper.open)()
+        for _ in range(int(2.0 / self.cell.dt)):
+            if gripper.done:
+                break
+            tick()
+        log.state({"grip": [float(gripper.closed)]})
+        return {"ok": gripper.closed == action.params["closed"], "steps": 1}
+
+    def _glue_action(self, action, log, tick) -> dict:
+        dispenser = self.cell.dispensers[action.controllers[0]]
+        goal = dispenser.volume + action.params["volume"]
+        log.state({"glue": [dispenser.volume]})
+        dispenser.on = True
+        while dispenser.volume < goal - 1e-9:
+            tick()
+        dispenser.on = False
+        log.state({"glue": [dispenser.volume]})
+        return {"ok": True, "steps": 1, "volume_nl": action.params["volume"]}
+
+
+def assembly_state(cell, part1: str, part2: str) -> dict:
+    """Where object 1 ended relative to object 2: its end's height above object 2's bottom (mm)
+    and their axes' lateral offset there (µm)."""
+    a, b = end_point(cell.parts[part1], "bottom"), end_point(cell.parts[part2], "bottom")
+    return {"height_mm": float(a[2] - b[2]), "lateral_um": float(np.linalg.norm((a - b)[:2]) * 1e3)}

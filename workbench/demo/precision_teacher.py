@@ -1,0 +1,260 @@
+"""Seed 001's demonstrations by Algorithm 1 on the precision cell: a scripted teacher steps the
+manipulators (stepping mode: one small move, wait, look) while its selective attention selects
+what is recorded; every change of attention closes a skill segment and opens the next.
+
+The teacher sees what a person sees through the microscopes: the objects' true poses, with a
+little perception noise; what is *recorded* is what the workbench's vision extracts from the
+recorded images (and the encoders, the force sensor, the IO), as Algorithm 1 reads the sensing
+system.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pybullet as p
+
+from ..learn.actions import IMAGE
+from ..vision.objects import TwoViews
+from .attention import AttentionLog, Stage
+from .scripted import DemoFailed
+
+# Fig. 7 (the figure's text is partly unreadable: stages 5, 8 and 9 are our reading of a glue
+# sub-skill between the paper's stages 6 and 7, which it describes in section VII.B.6)
+SLEEVE_CAVITY = (
+    Stage("pose alignment", IMAGE, ("m1", "m3"), ("sleeve", "cavity")),
+    Stage("compliant insertion", ("m", "f"), ("m1",)),
+    Stage("release object 1", ("grip",), ("gripper1",)),
+    Stage("move out", ("m", "f"), ("m1",)),
+    Stage("purge needle", ("glue",), ("glue",)),
+    Stage("needle alignment", IMAGE, ("m2",), ("needle", "sleeve")),
+    Stage("needle descent", ("m", "f"), ("m2",)),
+    Stage("glue dispensing", ("glue",), ("glue",)),
+    Stage("needle move out", ("m", "f"), ("m2",)),
+)
+COIL_CYLINDER = (
+    Stage("pose alignment", IMAGE, ("m1",), ("coil", "magnet")),
+    Stage("compliant insertion", ("m", "f"), ("m1",)),
+)
+TASKS = {"sleeve_cavity": SLEEVE_CAVITY, "coil_cylinder": COIL_CYLINDER}
+VIEWS = ("side", "mid")  # image 1, image 2 of the state
+FORCE_SENSOR = "m3"
+
+
+def world_force(cell, tare) -> np.ndarray:
+    """Force (N) the environment exerts on the moving object, in world axes: minus the contact
+    force the sensor on manipulator 3 reads (tool side on sensor), tared at the stage start."""
+    m = cell.manipulators[FORCE_SENSOR]
+    orn = p.getLinkState(m.body, m.palm_link, computeForwardKinematics=1, physicsClientId=cell.client)[5]
+    rot = np.array(p.getMatrixFromQuaternion(orn)).reshape(3, 3)
+    return -(rot @ (np.asarray(m.sensor.filtered[:3]) - tare)) * 1e-3
+
+
+def end_point(part, end: str) -> np.ndarray:
+    """World position (mm) of a part's end face centre (bottom or top), from its pose."""
+    pos, orn = part.pose()
+    axis = np.array(p.getMatrixFromQuaternion(orn)).reshape(3, 3)[:, 2]
+    bottom = np.asarray(pos) - axis * part.spec.extra["bottom_offset"]
+    return bottom + axis * part.spec.extra["height"] if end == "top" else bottom
+
+
+def start_pose(cell, cfg, stage: Stage, rng: np.random.Generator, wide: bool) -> dict:
+    """Put object 1 at a random start above object 2 (and tilt object 2 when manipulator 3 is
+    one of the stage's controllers), settle, and restart the clock; returns the axis offsets."""
+    o1, o2 = (cell.parts[n] for n in stage.objects)
+    spread = cfg.start_xy_wide if wide else cfg.start_xy
+    home_gap = end_point(o1, "bottom")[2] - end_point(o2, "top")[2]
+    start = {"x": rng.uniform(-spread, spread), "y": rng.uniform(-spread, spread),
+             "z": rng.uniform(*cfg.start_gap) - home_gap}
+    cell.manipulators[stage.controllers[0]].move(**start)
+    if "m3" in stage.controllers:
+        start |= {"rx": rng.uniform(-cfg.start_tilt, cfg.start_tilt), "ry": rng.uniform(-cfg.start_tilt, cfg.start_tilt)}
+        cell.manipulators["m3"].move(rx=start["rx"], ry=start["ry"])
+    cell.settle(3.0)
+    cell.reset_clock()
+    return start
+
+
+class PrecisionTeacher:
+    capture = None  # set by the recorder: renders and records the microscopes, returns the images
+
+    def __init__(self, cell, cfg, rng: np.random.Generator, demo: int):
+        self.cell, self.cfg, self.rng, self.demo = cell, cfg.precision, rng, demo
+        c = self.cfg
+        if c.task not in TASKS:
+            from ..errors import ConfigError
+            raise ConfigError("precision.task", f"got {c.task!r}, expected one of {', '.join(TASKS)}")
+        stages = TASKS[c.task]
+        self.full = demo < c.full_demos
+        self.stages = stages if self.full else stages[:1]
+        self.gain = rng.uniform(*c.gain)
+        self.tilt_gain = rng.uniform(*c.tilt_gain)
+        self.start = start_pose(cell, c, stages[0], rng, wide=not self.full)
+        self.vision = TwoViews([cell.cameras[v] for v in VIEWS])
+        self.result: dict = {"task": c.task, "stages": [s.name for s in self.stages], "start": self.start}
+
+    # -- geometry the teacher sees -----------------------------------------------------------
+    _end = staticmethod(end_point)
+
+    @staticmethod
+    def _tilt(part) -> dict[str, float]:
+        """The part's tilt (deg) about world x and y, i.e. what manipulator 3's rx and ry undo."""
+        a = np.array(p.getMatrixFromQuaternion(part.pose()[1])).reshape(3, 3)[:, 2]
+        return {"rx": math.degrees(math.atan2(-a[1], a[2])), "ry": math.degrees(math.atan2(a[0], a[2]))}
+
+    def _axes(self, name: str) -> dict[str, float]:
+        m = self.cell.manipulators[name]
+        return {a: s.target / s.scale for a, s in zip(m.axis_names, m.servos)}
+
+    # -- stepping ------------------------------------------------------------------------------
+    def _wait(self, tick, names, limit: float = 2.0) -> None:
+        cell = self.cell
+        for _ in range(int(limit / cell.dt)):
+            if all(cell.manipulators[n].settled(0.0005) for n in names if n in cell.manipulators):
+                break
+            tick()
+        for _ in range(int(self.cfg.settle / cell.dt)):
+            tick()
+
+    def _m(self, name: str) -> list[float]:
+        m = self.cell.manipulators[name]
+        q, _ = m.joint_positions()
+        return [m.servos[i].encoder(q[i]) * 1e-3 for i in range(3)]  # x, y, z axes, m
+
+    def run(self, tick, phase, emit) -> dict:
+        self.log = AttentionLog(emit, lambda: self.cell.time)
+        ok = True
+        try:
+            for stage in self.stages:
+                phase(stage.name)
+                self.log.attend(stage)
+                handler = {"image_feature_guided": self._align, "force_constrained": self._force,
+                           "grip": self._grip, "glue": self._glue}[stage.action_class]
+                ok = handler(stage, tick) and ok
+                if not ok:
+                    break
+        finally:
+            self.log.close()
+        self.result["inserted"] = bool(ok)
+        return self.result
+
+    # -- image feature guided motion -------------------------------------------------------------
+    def _read_images(self, stage: Stage) -> dict:
+        images = self.capture() if self.capture is not None else {
+            v: self.cell.cameras[v].render(self.cell.lights) for v in VIEWS}
+        values = self.vision.read([images[v] for v in VIEWS])
+        if values is None:
+            raise DemoFailed(f"stage {stage.name!r}: the vision lost the objects")
+        return values
+
+    def _target(self, stage: Stage) -> tuple[np.ndarray, float]:
+        """Where object 1's end goes: above object 2's end (the needle: above the sleeve's rim,
+        on its own side), and the gap."""
+        o2 = self.cell.parts[stage.objects[1]]
+        top = self._end(o2, "top")
+        if stage.objects[0] == "needle":
+            m2 = self.cell.manipulators["m2"].cfg.base
+            side = np.array([m2[0], m2[1], 0.0]) / math.hypot(m2[0], m2[1])
+            rim = (o2.spec.extra["radius"] + o2.spec.extra["outer_radius"]) / 2
+            return top + side * rim, 0.15
+        return top, self.cfg.target_gap
+
+    def _align(self, stage: Stage, tick) -> bool:
+        c, rng = self.cfg, self.rng
+        o1 = self.cell.parts[stage.objects[0]]
+        mover, tilter = stage.controllers[0], "m3" if "m3" in stage.controllers else None
+        o1_name, o2_name = stage.objects
+        self.vision.start(self.cell.parts[o1_name], self.cell.parts[o2_name])
+        for _ in range(c.max_steps):
+            self.log.state(self._read_images(stage))
+            target, gap = self._target(stage)
+            error = target + np.array([0, 0, gap]) - self._end(o1, "bottom") + rng.normal(0, 0.001, 3)
+            axes = self._axes(mover)
+            tilt = self._tilt(self.cell.parts[o2_name]) if tilter else {}
+            if np.abs(error).max() < c.tolerance and all(abs(v) < c.tolerance for v in tilt.values()):
+                break
+            lateral = math.hypot(*error[:2])
+            step = self.gain * error
+            step[2] *= float(np.clip(1.0 - lateral / 0.6, 0.15, 1.0))  # come down once above it (Fig. 3)
+            step *= 1.0 + rng.normal(0, c.step_noise, 3)
+            step *= min(1.0, c.max_step / max(np.linalg.norm(step), 1e-12))
+            self.cell.manipulators[mover].move(**{a: axes[a] + d for a, d in zip("xyz", step)})
+            if tilt:
+                current = self._axes(tilter)
+                self.cell.manipulators[tilter].move(**{a: current[a] - v * self.tilt_gain * (1 + rng.normal(0, c.step_noise))
+                                                       for a, v in tilt.items()})
+            self._wait(tick, stage.controllers)
+        else:
+            raise DemoFailed(f"stage {stage.name!r}: not aligned after {c.max_steps} steps")
+        self.result.setdefault("aligned_error_um", []).append([float(e) * 1e3 for e in error])
+        return True
+
+    # -- force constrained motion --------------------------------------------------------------
+    def _force(self, stage: Stage, tick) -> bool:
+        c, cell = self.cfg, self.cell
+        mover = stage.controllers[0]
+        tare = np.asarray(cell.manipulators[FORCE_SENSOR].sensor.filtered[:3]).copy()
+        if stage.name == "compliant insertion":
+            o1 = cell.parts[self.stages[0].objects[0]]
+            floor = cell.parts[self.stages[0].objects[1]].pose()[0][2] - \
+                cell.parts[self.stages[0].objects[1]].spec.extra["bottom_offset"] + c.insert_depth
+            def done(f):
+                return self._end(o1, "bottom")[2] <= floor + 5e-4
+            move, limit = np.array([0.0, 0.0, -c.insert_step]), 1.0
+        elif stage.name == "needle descent":
+            def done(f):
+                return f[2] >= c.contact_force
+            move, limit = np.array([0.0, 0.0, -0.02]), 0.5
+        else:  # move out: object 1's gripper 12 mm up (clear of the view and of the needle's
+            count = [0]  # gripper), the needle 3 mm
+            steps = 12 if mover == self.stages[0].controllers[0] else 3
+
+            def done(f):
+                count[0] += 1
+                return count[0] > steps
+            move, limit = np.array([0.0, 0.0, 1.0]), 1.0
+        for _ in range(4 * c.max_steps):
+            f = world_force(cell, tare)
+            self.log.state({"m": self._m(mover), "f": f})
+            if done(f):
+                return True
+            if np.abs(f).max() > limit:
+                self.result["failure"] = f"stage {stage.name!r}: force {np.round(f, 3).tolist()} N over {limit} N"
+                return False
+            step = move.copy()
+            lateral = f[:2]
+            if np.abs(lateral).max() > c.lateral_force:  # give way sideways (10 mN per µm)
+                step[:2] += lateral * 1e-1
+            axes = self._axes(mover)
+            cell.manipulators[mover].move(**{a: axes[a] + d for a, d in zip("xyz", step)})
+            self._wait(tick, (mover,))
+        self.result["failure"] = f"stage {stage.name!r}: not done after {4 * c.max_steps} steps"
+        return False
+
+    # -- grip and glue -------------------------------------------------------------------------
+    def _grip(self, stage: Stage, tick) -> bool:
+        gripper = next(m.gripper for m in self.cell.manipulators.values()
+                       if m.gripper is not None and m.gripper.cfg.name == stage.controllers[0])
+        self.log.state({"grip": [float(gripper.closed)]})
+        gripper.open()
+        for _ in range(int(2.0 / self.cell.dt)):
+            if gripper.done:
+                break
+            tick()
+        self.log.state({"grip": [float(gripper.closed)]})
+        return True
+
+    def _glue(self, stage: Stage, tick) -> bool:
+        dispenser = self.cell.dispensers[stage.controllers[0]]
+        goal = dispenser.volume + (self.cfg.glue_volume if stage.name == "glue dispensing" else 2.0)
+        while True:
+            self.log.state({"glue": [dispenser.volume]})
+            if dispenser.volume >= goal - 1e-9:
+                break
+            dispenser.on = True
+            for _ in range(int(min(0.25, (goal - dispenser.volume) / dispenser.cfg.rate) / self.cell.dt) or 1):
+                tick()
+            dispenser.on = False
+        self.result["glue_nl"] = dispenser.volume
+        return True

@@ -1,0 +1,60 @@
+"""The two-view image features of seed 001's state (section III.B): objects 1 and 2 tracked in
+image 1 (side view) and image 2 (mid view), as the variables Ip1, Id1, Ip2, Id2.
+
+Object 1's feature is its lower end (the sleeve's, the needle's tip), object 2's its upper end
+(the cavity's, the sleeve's top once it is the module). The trackers start where the calibrated
+cameras project the objects' nominal poses.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .features import Tracker, ground_truth
+
+ENDS = ("bottom", "top")  # object 1, object 2
+
+
+def tracker(camera, part, end: str) -> Tracker:
+    """A tracker of a part's end, its ROI holding the end, its sides and some background, started at
+    the projection of the part's pose; a thin object (a needle) uses more of its end edge."""
+    gt = ground_truth(camera, part, end)
+    width = max(gt.width, 8.0)
+    thin = {"end_span": 0.8, "min_points": 5} if width < 30 else {}
+    return Tracker(end, (int(1.15 * width + 24), int(min(1.2 * width + 40, camera.height))),
+                   start=gt.as_array()[:2], margin=6, **thin)
+
+
+class TwoViews:
+    def __init__(self, cameras):
+        if len(cameras) != 2:
+            raise ValueError(f"TwoViews: got {len(cameras)} cameras, expected image 1 and image 2")
+        self.cameras = list(cameras)
+        self.trackers: list[list[Tracker]] = []
+
+    def start(self, part1, part2) -> None:
+        """Track ``part1`` (its bottom end) and ``part2`` (its top end) from their current poses."""
+        self.trackers = [[tracker(cam, part, end) for part, end in zip((part1, part2), ENDS)] for cam in self.cameras]
+
+    def read(self, images) -> dict | None:
+        """{Ip1: [u, v in image 1, u, v in image 2], Id1: [θ in image 1, θ in image 2], Ip2, Id2},
+        or None when an object is lost in a view."""
+        for trackers in self.trackers:  # each ROI reaches half way to the other object's end
+            upper, lower = trackers
+            half = (lower.centre[1] - upper.centre[1]) / 2
+            for t in trackers:
+                t.margin = int(np.clip(half, 3, t.size[1] // 3))
+        features = [[t.update(image) for t in trackers] for image, trackers in zip(images, self.trackers)]
+        if any(f is None for view in features for f in view):
+            return None
+        out = {}
+        for k in (0, 1):
+            out[f"Ip{k + 1}"] = [c for view in features for c in (view[k].u, view[k].v)]
+            out[f"Id{k + 1}"] = [view[k].theta for view in features]
+        return out
+
+    def truth(self, part1, part2) -> dict:
+        """The same variables from the parts' poses (``features.ground_truth``)."""
+        feats = [[ground_truth(cam, part, end) for part, end in zip((part1, part2), ENDS)] for cam in self.cameras]
+        return {**{f"Ip{k + 1}": [c for view in feats for c in (view[k].u, view[k].v)] for k in (0, 1)},
+                **{f"Id{k + 1}": [view[k].theta for view in feats] for k in (0, 1)}}
