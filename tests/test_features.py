@@ -15,14 +15,16 @@ import pytest
 from tests.conftest import make_config
 from workbench.cell import Cell
 from workbench.vision import features as F
+from workbench.vision import objects
 
 VIEWS = ("side", "mid")
 OBJECTS = (("sleeve", "bottom", (190, 100)), ("cavity", "top", (170, 100)))  # part, end, ROI size
 BACKLIGHTS = ("back_side", "back_mid")
-# random poses: sleeve offsets (m1 x, y) within +-1.5 mm, gap between the sleeve's bottom and the
-# cavity's top 1.0-2.0 mm (below about 0.7 mm the sleeve's front rim hides the cavity's back rim
-# in the mid view, which looks 10° down), cavity tilts (m3 rx, ry) within +-1.5°
-OFFSET, GAP, TILT = 1.5, (1.0, 2.0), 1.5
+# random poses: sleeve offsets (m1 x, y) x in -1.5..+1.1 mm (gripper 1's palm, 1.8 mm from the
+# sleeve's axis, stays 0.2 mm clear of the glue needle at x = +3.3 mm), y within +-1.5 mm; gap
+# between the sleeve's bottom and the cavity's top 0.6-2.0 mm (the mid view looks only 4° down, so
+# the sleeve's front rim and the cavity's back rim stay apart); cavity tilts (m3 rx, ry) within +-1.5°
+X, Y, GAP, TILT = (-1.5, 1.1), (-1.5, 1.5), (0.6, 2.0), 1.5
 # |extracted - truth| limits, px, px, deg: the largest errors measured over 50 random poses (see
 # bench/vision_features.py and the README) with a margin. Dominant terms: edge quantization (the
 # renderer does not antialias), the cavity's lit chamfer in the side view (the end can be found
@@ -62,7 +64,7 @@ def place(cell: Cell, gap0: float, x: float, y: float, gap: float, rx: float, ry
 
 
 def random_pose(rng: np.random.Generator) -> tuple[float, float, float, float, float]:
-    x, y = rng.uniform(-OFFSET, OFFSET, 2)
+    x, y = rng.uniform(*X), rng.uniform(*Y)
     rx, ry = rng.uniform(-TILT, TILT, 2)
     return float(x), float(y), float(rng.uniform(*GAP)), float(rx), float(ry)
 
@@ -79,6 +81,78 @@ def measure(cell: Cell, images: dict, rng: np.random.Generator | None = None, gu
             d = rng.uniform(-guess_px, guess_px, 2) if rng is not None else (0.0, 0.0)
             tracker = F.Tracker(end, size, start=(gt.u + d[0], gt.v + d[1]))
             out[view, part] = (tracker.update(images[view]), gt)
+    return out
+
+
+# the glue sub-skill's scene: the needle's tip (x, y from the sleeve's axis, height above its top)
+# near the sleeve's top rim (the teacher aligns it at x = +1.5 mm, 0.15 mm above)
+NEEDLE_X, NEEDLE_Y, NEEDLE_H = (1.2, 1.8), (-0.3, 0.3), (0.15, 1.0)
+
+
+def wait(cell: Cell, *manipulators: str, what: str = "") -> None:
+    for _ in range(60):
+        cell.settle(0.1)
+        if all(cell.manipulators[m].settled(0.002) for m in manipulators):
+            return
+    raise AssertionError(f"{', '.join(manipulators)} did not settle {what}")
+
+
+def glue_cell() -> Cell:
+    """The precision cell as the glue sub-skill finds it: the sleeve inserted on the cavity down to
+    0.05 mm above manipulator 3's plate, released, gripper 1 lifted 12 mm. Manipulators 1 and 2
+    move 10x faster than configured (only to save simulated time; the insertion itself runs at the
+    configured 2 mm/s)."""
+    fast = [f"cell.manipulators.{m}.axes.{a}.{key}={value}" for m in ("m1", "m2") for a in "xyz"
+            for key, value in (("max_velocity", 20), ("max_acceleration", 400))]
+    cfg = make_config("cell=precision", *fast)
+    cell = Cell(cfg.physics, cfg.cell, seed=0)
+    cell.settle(0.5)
+    sleeve, cavity, m1 = cell.parts["sleeve"], cell.parts["cavity"], cell.manipulators["m1"]
+    (sx, sy, sz), (cx, cy, cz) = sleeve.pose()[0], cavity.pose()[0]
+    floor = cz - cavity.spec.extra["bottom_offset"] + 0.05
+    m1.move(x=cx - sx, y=cy - sy, z=cavity.top + 0.3 - sz)
+    wait(cell, "m1", what="above the cavity")
+    m1.move(speed_scale=0.1, z=floor - sz)
+    wait(cell, "m1", what="inserting")
+    m1.gripper.open()
+    cell.settle(0.3)
+    m1.move(z=floor - sz + 12.0)
+    wait(cell, "m1", what="moving out")
+    (sx, sy, sz) = sleeve.pose()[0]  # over the cavity, down on the plate
+    assert math.hypot(sx - cx, sy - cy) < 0.01 and sz < floor, (sx, sy, sz)
+    cell._glue_needle_home = np.asarray(cell.parts["needle"].pose()[0])
+    return cell
+
+
+def place_needle(cell: Cell, x: float, y: float, h: float) -> None:
+    """The needle's tip to (x, y) mm from the sleeve's axis, h mm above the sleeve's top (m2)."""
+    needle, sleeve = cell.parts["needle"], cell.parts["sleeve"]
+    home = cell._glue_needle_home
+    tip = home[2] - needle.spec.extra["bottom_offset"]
+    (sx, sy, sz), top = sleeve.pose()[0], sleeve.pose()[0][2] - sleeve.spec.extra["bottom_offset"] + sleeve.spec.extra["height"]
+    cell.manipulators["m2"].move(x=sx + x - home[0], y=sy + y - home[1], z=top + h - tip)
+    wait(cell, "m2", what=f"at x={x}, y={y}, h={h}")
+
+
+def random_needle(rng: np.random.Generator) -> tuple[float, float, float]:
+    return float(rng.uniform(*NEEDLE_X)), float(rng.uniform(*NEEDLE_Y)), float(rng.uniform(*NEEDLE_H))
+
+
+def measure_needle(cell: Cell, images: dict, rng: np.random.Generator | None = None, guess_px: float = 2.0):
+    """{view: (the needle's tip Feature or None, truth + RENDER_OFFSET)}, as the two-view tracking
+    finds it (``workbench.vision.objects``: a thin object's options, the ROI's margin half way to
+    the sleeve's top), the tracker started up to ``guess_px`` off the truth."""
+    out = {}
+    for view in VIEWS:
+        cam = cell.cameras[view]
+        gt = F.ground_truth(cam, cell.parts["needle"], "bottom")
+        top = F.ground_truth(cam, cell.parts["sleeve"], "top")
+        gt = F.Feature(gt.u + F.RENDER_OFFSET[0], gt.v + F.RENDER_OFFSET[1], gt.theta, width=gt.width)
+        tracker = objects.tracker(cam, cell.parts["needle"], "bottom")
+        d = rng.uniform(-guess_px, guess_px, 2) if rng is not None else (0.0, 0.0)
+        tracker.reset((gt.u + d[0], gt.v + d[1]))
+        tracker.margin = int(np.clip((top.v - gt.v) / 2, 3, tracker.size[1] // 3))
+        out[view] = (tracker.update(images[view]), gt)
     return out
 
 

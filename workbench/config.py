@@ -151,7 +151,7 @@ class CellConfig:
     parts: dict[str, Any] = field(default_factory=dict)
     table_size: list[float] = field(default_factory=lambda: [400.0, 400.0, 10.0])  # mm
     switches: list[str] = field(default_factory=list)  # plain IO outputs (e.g. a screwdriver)
-    dispensers: dict[str, DispenserConfig] = field(default_factory=dict)  # glue dispensers (IO)
+    dispensers: dict[str, Optional[DispenserConfig]] = field(default_factory=dict)  # glue dispensers (IO); null = left out
     amp: AmpCellConfig = field(default_factory=AmpCellConfig)
 
 
@@ -262,9 +262,11 @@ class PrecisionDemoConfig:
     full_demos: int = 7  # demos 0 .. full_demos-1 demonstrate the whole skill
     start_xy: float = 0.7  # mm, object 1's start offset from the target (uniform ±), full demos
     start_xy_wide: float = 1.0  # mm, the alignment-only demos
+    start_offset: list[float] = field(default_factory=lambda: [0.0, 0.0])  # mm, mean lateral start offset
     start_gap: list[float] = field(default_factory=lambda: [1.2, 2.2])  # mm above object 2 (uniform)
     start_tilt: float = 1.2  # deg, object 2's tilt about x and y (uniform ±)
-    target_gap: float = 0.6  # mm between object 1's end and object 2's end once aligned
+    target_gap: float = 1.0  # mm between object 1's end and object 2's end once aligned
+    approach: str = "lateral_first"  # lateral_first (over object 2, then down) | descend_first (down, then in)
     gain: list[float] = field(default_factory=lambda: [0.25, 0.4])  # fraction of the error per step
     tilt_gain: list[float] = field(default_factory=lambda: [0.2, 0.35])
     max_step: float = 0.25  # mm per teacher step

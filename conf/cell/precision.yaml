@@ -167,6 +167,7 @@ parts:
     radius: 1.35
     length: 2.8
     chamfer: 0.1
+    visual_segments: 96  # drawn as a 96-sided prism (TinyRenderer's own cylinder tilts its silhouette ~1° in the mid view); collides as the exact cylinder
     mass: 0.0005
     support: m3/palm
     color: [0.55, 0.5, 0.42, 1.0]

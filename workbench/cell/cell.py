@@ -113,7 +113,7 @@ class Cell:
         for name, part in self.parts.items():
             if part.cfg.held_by:
                 self.manipulators[part.cfg.held_by].gripper.hold(name, part.spec.extra["outer_radius"])
-        self.dispensers = {name: Dispenser(name, d, self.parts) for name, d in cell.dispensers.items()}
+        self.dispensers = {name: Dispenser(name, d, self.parts) for name, d in cell.dispensers.items() if d is not None}
         self.fixtures = {name: self._fixture(name, f) for name, f in cell.fixtures.items()}
         if any(f.clamped for f in cell.fixtures.values()):
             p.performCollisionDetection(physicsClientId=c)  # contacts of the parts as placed

@@ -36,7 +36,26 @@ class PegConfig(PartConfig):
     radius: float = 4.0  # mm (half width for a box)
     length: float = 30.0  # mm
     chamfer: float = 0.0  # mm x 45° at the top end (cylinders)
+    visual_segments: int = 0  # cylinders: drawn as a prism of this many sides (>= 3; collision stays
+    #                           the exact cylinder); 0 = the renderer's own, coarser tessellation
     mass: float = 0.02  # kg
+
+
+@dataclass(frozen=True)
+class DrawnCylinder(Shape):
+    """A cylinder (kind "cylinder", size (radius, length)) that collides as the exact primitive but
+    is drawn as a ``segments``-sided prism mesh: TinyRenderer tessellates a primitive cylinder
+    coarsely, and under a microscope its silhouette steps by pixels. The recorded scene keeps the
+    exact cylinder."""
+
+    segments: int = 96
+
+    def visual(self, client: int) -> int:
+        r, length = self.size
+        ring = [(r * math.cos(2 * math.pi * k / self.segments), r * math.sin(2 * math.pi * k / self.segments), z)
+                for z in (-length / 2, length / 2) for k in range(self.segments)]
+        return Shape("convex", vertices=tuple(ring), position=self.position, orientation=self.orientation,
+                     color=self.color).visual(client)
 
 
 @dataclass
@@ -71,11 +90,21 @@ def peg(name: str, cfg: PegConfig) -> BodySpec:
     c = cfg.chamfer
     if not 0 <= c < min(cfg.radius, cfg.length / 2):
         raise ConfigError(f"cell.parts.{name}.chamfer", f"got {c}, expected 0 <= chamfer < radius and length / 2")
+    if cfg.visual_segments and (cfg.visual_segments < 3 or cfg.shape != "cylinder"):
+        raise ConfigError(f"cell.parts.{name}.visual_segments",
+                          f"got {cfg.visual_segments}, expected 0 or >= 3 (for a cylinder)")
+
+    def cylinder(radius, length, position=(0.0, 0.0, 0.0)):
+        if cfg.visual_segments:
+            return DrawnCylinder("cylinder", (radius, length), position=position, color=color,
+                                 segments=cfg.visual_segments)
+        return Shape("cylinder", (radius, length), position=position, color=color)
+
     if cfg.shape == "cylinder" and c == 0:
-        shapes = (Shape("cylinder", (cfg.radius, cfg.length), color=color),)
+        shapes = (cylinder(cfg.radius, cfg.length),)
     elif cfg.shape == "cylinder":  # a 48-sided frustum for the chamfer on top (the body's first shape:
         #                            it sits at the origin), an exact cylinder below
-        body = Shape("cylinder", (cfg.radius, cfg.length - c), position=(0.0, 0.0, -c / 2), color=color)
+        body = cylinder(cfg.radius, cfg.length - c, position=(0.0, 0.0, -c / 2))
         top, n = cfg.length / 2, 48
         ring = [(r * math.cos(2 * math.pi * k / n), r * math.sin(2 * math.pi * k / n), z)
                 for r, z in ((cfg.radius - HULL_MARGIN, top - c), (cfg.radius - c, top)) for k in range(n)]

@@ -18,7 +18,8 @@ import cv2
 import numpy as np
 
 from ..demo.attention import AttentionLog, Stage
-from ..demo.precision_teacher import FORCE_SENSOR, TASKS, VIEWS, end_point, start_pose, world_force
+from ..demo.precision_teacher import (FORCE_SENSOR, TASKS, VIEWS, end_point, move_by, start_pose, wait_for,
+                                      world_force)
 from ..learn.action_models import frames_on, image_state, load_skill
 from ..vision.epipolar import projection
 from ..vision.features import fold_theta
@@ -83,7 +84,7 @@ class SkillExecutor:
     capture = None  # set by the recorder
 
     def __init__(self, cell, cfg, rng: np.random.Generator, skill_dir):
-        self.cell, self.ev, self.rng = cell, cfg.evaluate, rng
+        self.cell, self.ev, self.rng, self.settle = cell, cfg.evaluate, rng, cfg.precision.settle
         self.actions = load_skill(skill_dir)
         if self.ev.stages > 0:
             self.actions = self.actions[: self.ev.stages]
@@ -97,19 +98,11 @@ class SkillExecutor:
             v: self.cell.cameras[v].render(self.cell.lights) for v in VIEWS}
         return [images[v] for v in VIEWS]
 
-    def _wait(self, tick, names, limit: float = 2.0) -> None:
-        cell = self.cell
-        for _ in range(int(limit / cell.dt)):
-            if all(cell.manipulators[n].settled(0.0005) for n in names if n in cell.manipulators):
-                break
-            tick()
-        for _ in range(int(0.05 / cell.dt)):
-            tick()
+    def _wait(self, tick, names) -> None:
+        wait_for(self.cell, tick, names, self.settle)
 
     def _move(self, name: str, **delta) -> None:
-        m = self.cell.manipulators[name]
-        targets = {a: s.target / s.scale for a, s in zip(m.axis_names, m.servos)}
-        m.move(**{a: targets[a] + d for a, d in delta.items()})
+        move_by(self.cell.manipulators[name], **delta)
 
     def run(self, tick, phase, emit) -> dict:
         log = AttentionLog(emit, lambda: self.cell.time)

@@ -65,15 +65,36 @@ def start_pose(cell, cfg, stage: Stage, rng: np.random.Generator, wide: bool) ->
     o1, o2 = (cell.parts[n] for n in stage.objects)
     spread = cfg.start_xy_wide if wide else cfg.start_xy
     home_gap = end_point(o1, "bottom")[2] - end_point(o2, "top")[2]
-    start = {"x": rng.uniform(-spread, spread), "y": rng.uniform(-spread, spread),
+    x0, y0 = cfg.start_offset
+    start = {"x": x0 + rng.uniform(-spread, spread), "y": y0 + rng.uniform(-spread, spread),
              "z": rng.uniform(*cfg.start_gap) - home_gap}
     cell.manipulators[stage.controllers[0]].move(**start)
     if "m3" in stage.controllers:
         start |= {"rx": rng.uniform(-cfg.start_tilt, cfg.start_tilt), "ry": rng.uniform(-cfg.start_tilt, cfg.start_tilt)}
         cell.manipulators["m3"].move(rx=start["rx"], ry=start["ry"])
-    cell.settle(3.0)
+    for _ in range(20):  # until every manipulator has arrived (a long start move takes seconds)
+        cell.settle(0.5)
+        if all(m.settled(0.0005) for m in cell.manipulators.values()):
+            break
     cell.reset_clock()
     return start
+
+
+def wait_for(cell, tick, names, settle: float, limit: float = 2.0) -> None:
+    """Stepping mode: tick until the named manipulators have made their step (references reached,
+    at most ``limit`` s: a contact may hold an axis back), then ``settle`` s more."""
+    for _ in range(int(limit / cell.dt)):
+        if all(cell.manipulators[n].idle for n in names if n in cell.manipulators):
+            break
+        tick()
+    for _ in range(int(settle / cell.dt)):
+        tick()
+
+
+def move_by(manipulator, **delta: float) -> None:
+    """Command axes relative to their current targets (mm or deg)."""
+    targets = {a: s.target / s.scale for a, s in zip(manipulator.axis_names, manipulator.servos)}
+    manipulator.move(**{a: targets[a] + d for a, d in delta.items()})
 
 
 class PrecisionTeacher:
@@ -103,19 +124,9 @@ class PrecisionTeacher:
         a = np.array(p.getMatrixFromQuaternion(part.pose()[1])).reshape(3, 3)[:, 2]
         return {"rx": math.degrees(math.atan2(-a[1], a[2])), "ry": math.degrees(math.atan2(a[0], a[2]))}
 
-    def _axes(self, name: str) -> dict[str, float]:
-        m = self.cell.manipulators[name]
-        return {a: s.target / s.scale for a, s in zip(m.axis_names, m.servos)}
-
     # -- stepping ------------------------------------------------------------------------------
-    def _wait(self, tick, names, limit: float = 2.0) -> None:
-        cell = self.cell
-        for _ in range(int(limit / cell.dt)):
-            if all(cell.manipulators[n].settled(0.0005) for n in names if n in cell.manipulators):
-                break
-            tick()
-        for _ in range(int(self.cfg.settle / cell.dt)):
-            tick()
+    def _wait(self, tick, names) -> None:
+        wait_for(self.cell, tick, names, self.cfg.settle)
 
     def _m(self, name: str) -> list[float]:
         m = self.cell.manipulators[name]
@@ -170,20 +181,21 @@ class PrecisionTeacher:
             self.log.state(self._read_images(stage))
             target, gap = self._target(stage)
             error = target + np.array([0, 0, gap]) - self._end(o1, "bottom") + rng.normal(0, 0.001, 3)
-            axes = self._axes(mover)
             tilt = self._tilt(self.cell.parts[o2_name]) if tilter else {}
             if np.abs(error).max() < c.tolerance and all(abs(v) < c.tolerance for v in tilt.values()):
                 break
             lateral = math.hypot(*error[:2])
             step = self.gain * error
-            step[2] *= float(np.clip(1.0 - lateral / 0.6, 0.15, 1.0))  # come down once above it (Fig. 3)
+            if c.approach == "descend_first":  # down to object 2's height first, then in (under a cantilever)
+                step[:2] *= float(np.clip(1.0 - abs(error[2]) / 0.6, 0.1, 1.0))
+            else:  # over object 2 first, then down (Fig. 3's proper path)
+                step[2] *= float(np.clip(1.0 - lateral / 0.6, 0.15, 1.0))
             step *= 1.0 + rng.normal(0, c.step_noise, 3)
             step *= min(1.0, c.max_step / max(np.linalg.norm(step), 1e-12))
-            self.cell.manipulators[mover].move(**{a: axes[a] + d for a, d in zip("xyz", step)})
+            move_by(self.cell.manipulators[mover], **dict(zip("xyz", step)))
             if tilt:
-                current = self._axes(tilter)
-                self.cell.manipulators[tilter].move(**{a: current[a] - v * self.tilt_gain * (1 + rng.normal(0, c.step_noise))
-                                                       for a, v in tilt.items()})
+                move_by(self.cell.manipulators[tilter], **{a: -v * self.tilt_gain * (1 + rng.normal(0, c.step_noise))
+                                                           for a, v in tilt.items()})
             self._wait(tick, stage.controllers)
         else:
             raise DemoFailed(f"stage {stage.name!r}: not aligned after {c.max_steps} steps")
@@ -226,8 +238,7 @@ class PrecisionTeacher:
             lateral = f[:2]
             if np.abs(lateral).max() > c.lateral_force:  # give way sideways (10 mN per µm)
                 step[:2] += lateral * 1e-1
-            axes = self._axes(mover)
-            cell.manipulators[mover].move(**{a: axes[a] + d for a, d in zip("xyz", step)})
+            move_by(cell.manipulators[mover], **dict(zip("xyz", step)))
             self._wait(tick, (mover,))
         self.result["failure"] = f"stage {stage.name!r}: not done after {4 * c.max_steps} steps"
         return False

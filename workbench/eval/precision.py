@@ -55,10 +55,11 @@ def run_executions(run_dir: Path, job, n: int) -> list[dict]:
     """Execute the learned skill ``n`` times (demo numbers 1000 + i: new start poses), recorded."""
     from omegaconf import OmegaConf
 
+    from ..config import Config
     from ..record.recorder import record_demo, stop_between_steps
     from ..record.writer import Writer
 
-    cfg = OmegaConf.create(OmegaConf.to_container(job, resolve=True))
+    cfg = OmegaConf.merge(OmegaConf.structured(Config), OmegaConf.to_container(job, resolve=True))
     cfg.demo.skill = str(Path(run_dir) / SKILL_DIR)
     out_dir = Path(run_dir) / "executions"
     out_dir.mkdir(parents=True, exist_ok=True)

@@ -150,7 +150,7 @@ def closed_loop_blocks(ev: dict) -> list[Block]:
 def amp_blocks(run_dir: Path) -> list[Block]:
     """Every AMP section of a run directory; [] when it has no evaluation.json."""
     ev = read_evaluation(run_dir)
-    if ev is None:
+    if ev is None or "bleu" not in ev:  # no evaluation, or another seed's (seed 001: workbench.report.precision)
         return []
     return [*bleu_blocks(ev), *sequence_blocks(ev), *model_blocks(Path(run_dir), ev), *lopo_blocks(ev),
             *closed_loop_blocks(ev)]
@@ -172,7 +172,8 @@ def mean_std(values: list, digits: int = 3) -> str:
 def sweep_blocks(groups: dict[str, list[Path]]) -> list[Block]:
     """BLEU per setting (the non-seed swept overrides), skill and method as mean ± std over the jobs
     with an evaluation.json, and their closed-loop success rate; [] when no job has one."""
-    evals = {setting: [e for e in map(read_evaluation, jobs) if e is not None] for setting, jobs in groups.items()}
+    evals = {setting: [e for e in map(read_evaluation, jobs) if e is not None and "bleu" in e]
+             for setting, jobs in groups.items()}
     if not any(evals.values()):
         return []
     rows = []

@@ -12,6 +12,7 @@ from ..errors import RecordingError
 from .amp import amp_section
 from .document import Block, Figure, Heading, Para, Table
 from .figures import keyframe_figure, wrench_figure
+from .precision import precision_section
 from .run import Run
 
 Section = Callable[[Run], Iterable[Block]]
@@ -77,4 +78,5 @@ def demo_details(run: Run, keyframes: int = 6) -> Iterable[Block]:
 
 
 def default_sections(keyframes: int = 6) -> list[Section]:
-    return [header, demos_table, topics_table, amp_section, partial(demo_details, keyframes=keyframes)]
+    return [header, demos_table, topics_table, amp_section, precision_section,
+            partial(demo_details, keyframes=keyframes)]

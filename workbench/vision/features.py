@@ -134,6 +134,14 @@ def _edge(profile: np.ndarray, coarse: int, inside: int, bg: float, reach: int, 
     level = 0.5 * (obj + bg)
     lo, hi = max(0, coarse - reach), min(n - 1, coarse + reach)
     a, b = profile[lo:hi], profile[lo + 1:hi + 1]
+    # another object's halo nearby darkens the background beside the edge, below the mid level:
+    peak = float(profile[lo:hi + 1].max())
+    if peak <= level:  # in a narrow gap, go 90% of the way to the gap's brightest level
+        level = obj + 0.9 * (peak - obj)
+    if 0 <= coarse - inside < n:  # a sharp step at the blob's boundary whose bright side stays
+        bright = float(profile[coarse - inside])  # below the level: the edge is that step
+        if bright - float(profile[coarse]) >= 0.4 * (bg - obj) and bright <= level:
+            level = bright - 1e-3
     rising = inside < 0  # object (dark) at lower indices: the profile rises through the edge
     idx = np.flatnonzero((a <= level) & (b > level)) if rising else np.flatnonzero((a > level) & (b <= level))
     if idx.size == 0:

@@ -1,0 +1,104 @@
+"""Seed 001's precision cell and Algorithm 1 bookkeeping, on the real simulator."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from workbench.cell import Cell
+from workbench.demo.attention import AttentionLog, Stage
+from workbench.errors import ConfigError
+from workbench.learn.actions import action_class
+
+
+@pytest.fixture(scope="module")
+def cell(config):
+    cfg = config("experiment=precision_align")
+    with Cell(cfg.physics, cfg.cell, seed=0) as c:
+        c.settle(0.5)
+        yield c
+
+
+def test_action_classes_follow_the_attention_set():
+    assert action_class(["Ip1", "Id1", "Ip2", "Id2"]) == "image_feature_guided"
+    assert action_class(["Ip1", "Id2"]) == "image_feature_guided"
+    assert action_class(["m", "f"]) == "force_constrained"
+    assert action_class(["grip"]) == "grip"
+    assert action_class(["glue"]) == "glue"
+    for invalid in (["m"], ["Ip1", "m"], ["grip", "glue"], ["Ip1", "Ip2"]):
+        with pytest.raises(ValueError, match="selects no action class"):
+            action_class(invalid)
+    with pytest.raises(ValueError, match="unknown variables"):
+        action_class(["torque"])
+
+
+def test_attention_log_opens_and_closes_segments():
+    sent, clock = [], iter(np.arange(0.0, 10.0, 0.5))
+    log = AttentionLog(lambda topic, payload: sent.append((topic, payload)), lambda: next(clock))
+    log.attend(Stage("align", ("Ip1", "Id1", "Ip2", "Id2"), ("m1", "m3"), ("sleeve", "cavity")))
+    log.state({"Ip1": [1, 2, 3, 4], "Id1": [90, 90], "Ip2": [5, 6, 7, 8], "Id2": [89, 91], "m": [0, 0, 0]})
+    with pytest.raises(ValueError, match="unchanged"):
+        log.attend(Stage("align again", ("Ip1", "Id1", "Ip2", "Id2"), ("m1",)))
+    log.attend(Stage("insert", ("m", "f"), ("m1",)))
+    with pytest.raises(ValueError, match="no value for attended"):
+        log.state({"m": [0, 0, 0]})
+    log.close()
+    topics = [t for t, _ in sent]
+    assert topics == ["/demo/attention", "/demo/segment", "/demo/state", "/demo/segment", "/demo/attention",
+                      "/demo/segment", "/demo/segment"]
+    state = sent[2][1]
+    assert state["segment"] == 0 and state["t"] == 0 and "m" not in state  # only attended variables
+    closes = [p for t, p in sent if t == "/demo/segment" and p["event"] == "close"]
+    assert [c["steps"] for c in closes] == [1, 0] and closes[0]["action_class"] == "image_feature_guided"
+
+
+def test_precision_cell_modules(cell):
+    m3 = cell.manipulators["m3"]
+    q, _ = m3.joint_positions()
+    assert abs(q[0]) < 2e-3  # the standing lift holds its load (gravity feed-forward of a turned base)
+    weight = (0.1 + cell.parts["cavity"].spec.mass) * 9810  # flange + cavity, mN
+    assert abs(np.linalg.norm(m3.sensor.filtered[:3]) - weight) < 5.0
+    io = cell.io()
+    assert io["gripper1"]["holding"] == "sleeve" and io["gripper2"]["holding"] == "needle"
+    assert io["holder"]["holding"] == "cavity" and io["glue"] == {"on": False, "volume_nl": 0.0}
+    sleeve, cavity = cell.parts["sleeve"], cell.parts["cavity"]
+    assert abs(sleeve.pose()[0][0] - cavity.pose()[0][0]) < 0.01  # the sleeve hangs above the cavity
+    assert cavity.spec.extra["radius"] == 1.35 and len(cavity.spec.shapes) == 2  # chamfer frustum + cylinder
+
+
+def test_dispenser_counts_the_volume(cell):
+    glue = cell.dispensers["glue"]
+    glue.on = True
+    cell.settle(0.5)
+    glue.on = False
+    cell.settle(0.1)
+    assert cell.io()["glue"]["volume_nl"] == pytest.approx(0.5 * glue.cfg.rate, rel=1e-6)
+
+
+def _sharpness(image) -> float:
+    gray = image.mean(axis=2)
+    return float(np.abs(np.diff(gray, axis=1)).max())
+
+
+def test_depth_of_field_blurs_out_of_focus(cell):
+    side = cell.cameras["side"]
+    sharp = side.render(cell.lights)
+    focus = cell.manipulators["focus_side"]
+    focus.move(f=-2.0)  # the microscope 2 mm back: the objects 2 mm outside its focus
+    cell.settle(1.5)
+    blurred = side.render(cell.lights)
+    focus.move(f=0.0)
+    cell.settle(1.5)
+    assert _sharpness(blurred) < 0.5 * _sharpness(sharp)
+
+
+def test_bad_precision_config(config):
+    cfg = config("experiment=precision_align", "cell.dispensers.glue.tool=nozzle")
+    with pytest.raises(ConfigError, match="cell.dispensers.glue.tool"):
+        Cell(cfg.physics, cfg.cell)
+    cfg = config("experiment=precision_align", "cell.parts.sleeve.held_by=m3")
+    with pytest.raises(ConfigError, match="cell.parts.sleeve.held_by"):
+        Cell(cfg.physics, cfg.cell)
+    cfg = config("experiment=precision_align", "cell.parts.cavity.chamfer=2.0")
+    with pytest.raises(ConfigError, match="cell.parts.cavity.chamfer"):
+        Cell(cfg.physics, cfg.cell)
