@@ -1,5 +1,7 @@
 # `make demo`: set up .venv; record the default experiment and write its report; then seed 000
-# end to end: AMP demonstrations of 13 parts, skill models, BLEU and the closed loop, report.
+# end to end: AMP demonstrations of 13 parts, skill models, BLEU and the closed loop, report; then
+# seed 001: sleeve-cavity demonstrations by Algorithm 1, action learning (SEDS + coupled GMR),
+# execution by Algorithm 2 (Table I), report; and the coil-cylinder demonstrations.
 # `make test`: set up .venv (with test extras) and run the tests.
 PYTHON ?= python3
 VENV := .venv
@@ -23,6 +25,13 @@ demo: $(STAMP)
 	$(BIN)/workbench learn experiment=amp_hmm
 	$(BIN)/workbench evaluate experiment=amp_hmm
 	$(BIN)/workbench report experiment=amp_hmm
+	$(BIN)/workbench record experiment=precision_align
+	$(BIN)/workbench learn experiment=precision_align
+	$(BIN)/workbench evaluate experiment=precision_align
+	$(BIN)/workbench report experiment=precision_align
+	$(BIN)/workbench record experiment=precision_coil
+	$(BIN)/workbench learn experiment=precision_coil
+	$(BIN)/workbench report experiment=precision_coil
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q

@@ -1,6 +1,7 @@
 """Contour-primitive features (``workbench.vision.features``) on real renders of the precision cell:
-the sleeve's bottom end and the cavity's top end in the side and mid views, against the truth
-projected from the parts' poses (plus the renderer's constant offset ``RENDER_OFFSET``).
+the sleeve's bottom end and the cavity's top end in the side and mid views, and the glue needle's
+tip over the inserted sleeve, against the truth projected from the parts' poses (plus the
+renderer's constant offset ``RENDER_OFFSET``).
 
 The scene helpers here are also ``bench/vision_features.py``'s."""
 
@@ -22,19 +23,24 @@ OBJECTS = (("sleeve", "bottom", (190, 100)), ("cavity", "top", (170, 100)))  # p
 BACKLIGHTS = ("back_side", "back_mid")
 # random poses: sleeve offsets (m1 x, y) x in -1.5..+1.1 mm (gripper 1's palm, 1.8 mm from the
 # sleeve's axis, stays 0.2 mm clear of the glue needle at x = +3.3 mm), y within +-1.5 mm; gap
-# between the sleeve's bottom and the cavity's top 0.6-2.0 mm (the mid view looks only 4° down, so
-# the sleeve's front rim and the cavity's back rim stay apart); cavity tilts (m3 rx, ry) within +-1.5°
+# between the sleeve's bottom and the cavity's top 0.6-2.0 mm (the teacher aligns to 0.6 mm);
+# cavity tilts (m3 rx, ry) within +-1.5°
 X, Y, GAP, TILT = (-1.5, 1.1), (-1.5, 1.5), (0.6, 2.0), 1.5
-# |extracted - truth| limits, px, px, deg: the largest errors measured over 50 random poses (see
-# bench/vision_features.py and the README) with a margin. Dominant terms: edge quantization (the
-# renderer does not antialias), the cavity's lit chamfer in the side view (the end can be found
-# at the chamfer's base, 4 px in), TinyRenderer's tessellation of the cavity cylinder in the mid
-# view (its silhouette steps by 1-2 px: about -1° in θ, depending on the cavity's rz).
-TOLERANCE = {("side", "sleeve"): (1.0, 1.5, 0.3), ("side", "cavity"): (1.2, 4.0, 1.2),
-             ("mid", "sleeve"): (1.6, 3.0, 1.8), ("mid", "cavity"): (1.2, 2.5, 2.0)}
-# px, px, deg: a feature's largest change with the backlights scaled (measured 0.14 at 0.4; at 1.6
-# the background saturates at 255, which distorts the profiles: up to 0.58 px, the cavity's v)
-LIGHT_TOLERANCE = {0.4: (0.3, 0.3, 0.3), 1.6: (0.6, 0.9, 0.6)}
+# |extracted - truth| limits, px, px, deg: the largest errors measured over 2 x 100 random poses
+# (bench/vision_features.py, seeds 0 and 1; see the README) plus about 30%. Dominant terms: edge
+# quantization (the renderer does not antialias), the cavity's lit chamfer and its tilt in the side
+# view, and in the mid view the cavity's lit end face: tilted by more than about 1° towards the
+# camera it shows, is brighter than the mid level and counts as background (v up to 2.2 px low).
+TOLERANCE = {("side", "sleeve"): (0.8, 1.5, 0.2), ("side", "cavity"): (1.4, 2.2, 1.7),
+             ("mid", "sleeve"): (0.8, 1.5, 0.4), ("mid", "cavity"): (1.1, 2.8, 1.2)}
+# the needle's tip (2 x 60 positions): in the mid view it is out of focus behind the sleeve and its
+# edges' stretch is short (1.3 widths, 20 px), so a one-pixel step of an edge tilts θ by up to 2°
+NEEDLE_TOLERANCE = {"side": (0.7, 1.2, 0.2), "mid": (0.9, 1.0, 2.7)}
+# px, px, deg: a feature's largest change with the backlights scaled, per object (2 x 30 poses:
+# at 0.4 at most 0.31 px, the sleeve's v; at 1.6 the background saturates at 255 and the cavity's
+# lit chamfer and end face get brighter than the mid level, so its top is found up to 5.6 px lower)
+LIGHT_TOLERANCE = {(0.4, "sleeve"): (0.2, 0.4, 0.2), (0.4, "cavity"): (0.2, 0.4, 0.2),
+                   (1.6, "sleeve"): (0.4, 0.4, 0.4), (1.6, "cavity"): (0.4, 7.0, 0.4)}
 
 
 def precision_cell() -> Cell:
@@ -86,7 +92,7 @@ def measure(cell: Cell, images: dict, rng: np.random.Generator | None = None, gu
 
 # the glue sub-skill's scene: the needle's tip (x, y from the sleeve's axis, height above its top)
 # near the sleeve's top rim (the teacher aligns it at x = +1.5 mm, 0.15 mm above)
-NEEDLE_X, NEEDLE_Y, NEEDLE_H = (1.2, 1.8), (-0.3, 0.3), (0.15, 1.0)
+NEEDLE_X, NEEDLE_Y, NEEDLE_H = (1.3, 1.7), (-0.3, 0.3), (0.15, 1.0)
 
 
 def wait(cell: Cell, *manipulators: str, what: str = "") -> None:
@@ -232,7 +238,7 @@ def test_robust_to_the_light_level(cell, poses, scale):
         other = again[key][0]
         assert other is not None, key
         e = error(other, feature)
-        assert np.all(np.abs(e) <= LIGHT_TOLERANCE[scale]), (key, scale, e.round(3))
+        assert np.all(np.abs(e) <= LIGHT_TOLERANCE[scale, key[1]]), (key, scale, e.round(3))
 
 
 def test_lights_off_gives_none(cell, poses):
@@ -267,6 +273,28 @@ def test_tracker_follows_a_sequence(cell):
         assert abs(feature.u - truth.u - F.RENDER_OFFSET[0]) < 1.0
         assert abs(feature.v - truth.v - F.RENDER_OFFSET[1]) < 1.5
     assert tracker.centre == (feature.u, feature.v)
+
+
+@pytest.fixture(scope="module")
+def glue():
+    c = glue_cell()
+    yield c
+    c.close()
+
+
+def test_needle_tip_over_the_sleeve_rim(glue):
+    """The glue needle's tip (a thin object: the two-view tracking's options) over the inserted
+    sleeve's top rim: where the teacher aligns it (x = +1.5 mm, 0.15 mm above) and at random
+    positions around it, in both views."""
+    rng = np.random.default_rng(11)
+    for pos in [(1.5, 0.0, 0.15)] + [random_needle(rng) for _ in range(5)]:
+        place_needle(glue, *pos)
+        for view, (feature, truth) in measure_needle(glue, render(glue), rng).items():
+            assert feature is not None, f"needle not found in the {view} view at {np.round(pos, 3)}"
+            e = error(feature, truth)
+            assert np.all(np.abs(e) <= NEEDLE_TOLERANCE[view]), (
+                f"needle in the {view} view at {np.round(pos, 3)}: error {e.round(3)}, limit {NEEDLE_TOLERANCE[view]}")
+            assert feature.contrast > 50 and feature.width == pytest.approx(truth.width, abs=3.0)
 
 
 # -- on synthetic images -----------------------------------------------------------------------

@@ -102,3 +102,24 @@ def test_bad_precision_config(config):
     cfg = config("experiment=precision_align", "cell.parts.cavity.chamfer=2.0")
     with pytest.raises(ConfigError, match="cell.parts.cavity.chamfer"):
         Cell(cfg.physics, cfg.cell)
+
+
+def test_fundamental_matrix_of_the_microscopes(cell):
+    """F between the side (image 1) and mid (image 2) views, from the calibration and re-estimated
+    by cv2.findFundamentalMat from correspondences, agree; and eq. 11 recovers v1."""
+    from workbench.vision.epipolar import (epipolar_distance, fundamental_from_matches,
+                                           fundamental_from_projections, projection)
+    from workbench.vision.frames import EpipolarState, ReferenceFrame
+
+    side, mid = cell.cameras["side"], cell.cameras["mid"]
+    F = fundamental_from_projections(projection(side), projection(mid))
+    rng = np.random.default_rng(0)
+    pts = np.c_[rng.uniform(-2, 2, (80, 2)), rng.uniform(23.5, 28.5, 80)]  # the microscopes' shared view
+    x1, x2 = side.project(pts), mid.project(pts)
+    assert epipolar_distance(F, x1, x2).max() < 1e-6
+    F_cv = fundamental_from_matches(x1[:60], x2[:60])
+    assert epipolar_distance(F_cv, x1[60:], x2[60:]).max() < 1e-3  # held-out points on their lines
+    frames = [ReferenceFrame(150.0, 170.0, 91.0), ReferenceFrame(165.0, 160.0, 89.5)]
+    state = EpipolarState(F, *frames)
+    full = np.c_[frames[0].to_frame(x1), frames[1].to_frame(x2)]
+    assert np.abs(state.complete(state.reduce(full))[:, 1] - full[:, 1]).max() < 1e-6

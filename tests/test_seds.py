@@ -158,3 +158,17 @@ def test_analytic_gradients_match_finite_differences(objective):
     analytic = fun(theta, X, V)[1]
     numeric = approx_fprime(theta, lambda t: fun(t, X, V)[0], 1e-6)
     np.testing.assert_allclose(analytic, numeric, rtol=1e-3, atol=1e-5)
+
+
+def test_lyapunov_on_random_data():
+    """Even fitted to random walks, the learned field decreases V(x) = |x - x*|² everywhere
+    (dV/dt = 2 (x - x*)ᵀ f(x) < 0), the Lyapunov function of SEDS's constraints."""
+    rng = np.random.default_rng(7)
+    trajs = [np.cumsum(rng.normal(0, 1, (40, 3)), axis=0) for _ in range(4)]
+    model = SEDS(3, random_state=0, max_iter=100).fit(trajs, dt=0.1)
+    assert model.is_stable()
+    X = model.target_ + rng.uniform(-50, 50, (5000, 3))
+    dV = 2 * np.sum((X - model.target_) * model.predict(X), axis=1)
+    assert np.all(dV < 0)
+    end = model.rollout(model.target_ + rng.uniform(-20, 20, (50, 3)), 0.1, 3000)[-1]
+    assert np.abs(end - model.target_).max() < 1e-2

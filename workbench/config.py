@@ -314,7 +314,8 @@ class EvaluateConfig:
     # seed 001: executions of the learned skill by Algorithm 2 (recorded like demonstrations)
     executions: int = 3  # runs, from new start poses (demo numbers 1000 + i)
     stages: int = 0  # actions of the skill's FSM to run; 0 = all
-    stop_threshold: float = 0.3  # ε: an action stops when ||ξ(t+1) - ξ(t)|| < ε (px; µm for motion)
+    stop_threshold: float = 0.3  # ε: an image feature guided action stops when ||ξ(t+1) - ξ(t)|| < ε px
+    stop_threshold_um: float = 1.0  # ε of force constrained actions, µm
     max_steps: int = 120  # per action
     perturb_step: int = 9  # at this step of the pose alignment object 2 is lifted suddenly (Fig. 9); -1 = never
     perturb_lift: float = 0.15  # mm

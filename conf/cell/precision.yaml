@@ -77,9 +77,9 @@ manipulators:
       f: {type: prismatic, axis: [0, 1, 0], limits: [-5, 5], max_velocity: 2, max_acceleration: 20,
           resolution: 0.001, mass: 0.2, size: [10, 30, 10], color: [0.12, 0.12, 0.14, 1.0]}
   focus_mid:
-    base: [-92.17, 0.0, 40.445]
+    base: [-92.4, 0.0, 34.0]
     axes:
-      f: {type: prismatic, axis: [0.99756, 0, -0.069756], limits: [-5, 5], max_velocity: 2, max_acceleration: 20,
+      f: {type: prismatic, axis: [1, 0, 0], limits: [-5, 5], max_velocity: 2, max_acceleration: 20,
           resolution: 0.001, mass: 0.2, size: [30, 10, 10], color: [0.12, 0.12, 0.14, 1.0]}
   focus_up:
     base: [60.0, 60.0, 118.85]
@@ -105,12 +105,13 @@ cameras:
     focus_distance: 91.0  # mm in front of the lens (the assembly axis at f = 0)
     depth_of_field: 0.4  # mm (Navitar 0.04-0.43 mm)
     blur_per_mm: 2.0  # px of Gaussian sigma per mm outside the depth of field
-  mid:  # camera 1 (mid view, image 2 of the state): looks along +x, 4° from above
+  mid:  # camera 1 (mid view, image 2 of the state): looks along +x, level with the side view, so the
+    # ends' silhouettes in both views are the same object points (the epipolar constraint holds)
     width: 320
     height: 240
     fov_y: 3.6
     position: [0.0, 0.0, -8.0]
-    target: [99.756, 0.0, -14.976]
+    target: [100.0, 0.0, -8.0]
     up: [0.0, 0.0, 1.0]
     near: 40.0
     far: 400.0

@@ -181,15 +181,15 @@ class SkillExecutor:
         start, target, ref = encoders(), np.asarray(action.target), {}
         for t in range(ev.max_steps):
             xi_m, f = encoders() - start, world_force(cell, tare) * 1e3  # µm, mN
-            log.state({"m": (start + xi_m) * 1e-9, "f": f * 1e-3}, **ref)
+            log.state({"m": (start + xi_m) * 1e-6, "f": f * 1e-3}, **ref)
             x = xi_m - target
             x_next = x + action.seds.predict(x[None])[0]
-            if np.linalg.norm(x_next - x) < ev.stop_threshold:
+            if np.linalg.norm(x_next - x) < ev.stop_threshold_um:
                 return {"ok": True, "steps": t, "final_um": xi_m.tolist()}
             f_ref = action.coupled.infer(x_next)
             # eq. 13 with Λ = I: the DS step, plus giving way to the force error through the stiffness
             step = (x_next - x) + (f - f_ref) / STIFFNESS
-            ref = {"ref_m": ((start + x_next + target) * 1e-9).tolist(), "ref_f": (f_ref * 1e-3).tolist()}
+            ref = {"ref_m": ((start + x_next + target) * 1e-6).tolist(), "ref_f": (f_ref * 1e-3).tolist()}
             self._move(mover, **dict(zip("xyz", step * 1e-3)))
             self._wait(tick, (mover,))
         return {"ok": False, "steps": ev.max_steps, "error": f"not converged in {ev.max_steps} steps"}

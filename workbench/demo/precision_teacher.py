@@ -207,25 +207,20 @@ class PrecisionTeacher:
         c, cell = self.cfg, self.cell
         mover = stage.controllers[0]
         tare = np.asarray(cell.manipulators[FORCE_SENSOR].sensor.filtered[:3]).copy()
-        if stage.name == "compliant insertion":
-            o1 = cell.parts[self.stages[0].objects[0]]
-            floor = cell.parts[self.stages[0].objects[1]].pose()[0][2] - \
-                cell.parts[self.stages[0].objects[1]].spec.extra["bottom_offset"] + c.insert_depth
-            def done(f):
-                return self._end(o1, "bottom")[2] <= floor + 5e-4
-            move, limit = np.array([0.0, 0.0, -c.insert_step]), 1.0
-        elif stage.name == "needle descent":
-            def done(f):
-                return f[2] >= c.contact_force
-            move, limit = np.array([0.0, 0.0, -0.02]), 0.5
-        else:  # move out: object 1's gripper 12 mm up (clear of the view and of the needle's
-            count = [0]  # gripper), the needle 3 mm
-            steps = 12 if mover == self.stages[0].controllers[0] else 3
-
-            def done(f):
-                count[0] += 1
-                return count[0] > steps
-            move, limit = np.array([0.0, 0.0, 1.0]), 1.0
+        o1, o2 = (cell.parts[n] for n in self.stages[0].objects)
+        if stage.name == "compliant insertion":  # down until object 1 sits insert_depth above the plate
+            floor = o2.pose()[0][2] - o2.spec.extra["bottom_offset"] + c.insert_depth
+            remaining = lambda: self._end(o1, "bottom")[2] - floor  # noqa: E731
+            done, largest, smallest, limit = (lambda f: remaining() <= 5e-4), c.insert_step, 0.002, 1.0
+        elif stage.name == "needle descent":  # down until the needle touches the module's top
+            needle, module = (cell.parts[n] for n in self.stages[5].objects)
+            remaining = lambda: self._end(needle, "bottom")[2] - self._end(module, "top")[2]  # noqa: E731
+            done, largest, smallest, limit = (lambda f: f[2] >= c.contact_force), 0.02, 0.002, 0.5
+        else:  # move out: object 1's gripper 12 mm up (clear of the view and of the needle's gripper), the needle 3 mm
+            goal = self._m(mover)[2] * 1e3 + (12.0 if mover == self.stages[0].controllers[0] else 3.0)
+            remaining = lambda: goal - self._m(mover)[2] * 1e3  # noqa: E731
+            done, largest, smallest, limit = (lambda f: remaining() <= 0.01), 1.0, 0.05, 1.0
+        direction = 1.0 if stage.name == "move out" else -1.0
         for _ in range(4 * c.max_steps):
             f = world_force(cell, tare)
             self.log.state({"m": self._m(mover), "f": f})
@@ -234,7 +229,8 @@ class PrecisionTeacher:
             if np.abs(f).max() > limit:
                 self.result["failure"] = f"stage {stage.name!r}: force {np.round(f, 3).tolist()} N over {limit} N"
                 return False
-            step = move.copy()
+            # a person slows down as the end comes near: a third of what is left, within the bounds
+            step = np.array([0.0, 0.0, direction * float(np.clip(0.35 * remaining(), smallest, largest))])
             lateral = f[:2]
             if np.abs(lateral).max() > c.lateral_force:  # give way sideways (10 mN per µm)
                 step[:2] += lateral * 1e-1

@@ -87,7 +87,9 @@ def table1(runs: list[dict]) -> dict:
 
 def evaluate_skill(run_dir, job) -> dict:
     runs = run_executions(Path(run_dir), job, int(job.evaluate.executions))
-    result = {"executions": runs, "success_rate": float(np.mean([r["success"] for r in runs])) if runs else 0.0,
+    from omegaconf import OmegaConf
+
+    result = {"settings": OmegaConf.to_container(job.evaluate, resolve=True), "executions": runs, "success_rate": float(np.mean([r["success"] for r in runs])) if runs else 0.0,
               "table1": table1(runs) if runs else None}
     return result
 

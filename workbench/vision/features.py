@@ -18,9 +18,9 @@ row r, column c covers u in [c, c+1), v in [r, r+1), so its sample sits at (c + 
   must lie within about ±20° of the image's vertical.
 * the end midpoint is where the axis (the mid-line of the two fitted side lines) meets the end
   edge. The end edge is fitted as a quadratic across the axis, t = c0 + c1 s + c2 s² (t along the
-  axis, s across it), not a straight line: a camera looking down on a cylinder (the mid view, 10°)
-  sees its end rim as half an ellipse, whose vertex on the axis is the silhouette's end. In a
-  horizontal view c2 ≈ 0 and it is the paper's straight end line.
+  axis, s across it), not a straight line: a camera looking down on a cylinder (or at a cylinder
+  tilted towards it) sees its end rim as half an ellipse, whose vertex on the axis is the
+  silhouette's end. In a horizontal view c2 ≈ 0 and it is the paper's straight end line.
 
 Algorithm (``extract``): the ROI's gray levels are split by Otsu's threshold (dark object on a
 bright backlight, so any light level works); the largest dark blob gives a coarse outline, its end
@@ -31,16 +31,21 @@ cylinders' shading darkens towards their silhouettes, and a chamfer or an end fa
 has its own level): along rows for the side edges, along columns for the end edge. Under the
 depth-of-field blur of ``Camera._defocus`` (each pixel blurred by its own depth: the background
 by 8 px, so a dark halo surrounds each object) both sides of an edge meet at about that mid level,
-so the crossing stays on the edge whether or not the object is in focus. The side edges are used
+so the crossing stays on the edge whether or not the object is in focus. Another dark object
+nearby (a needle beside the sleeve, a gripper's finger, the other object's end across a narrow
+gap) adds its halo and the background beside the edge may stay below that level: then the level
+goes 90% of the way from the object's level to the brightest level within reach of the edge, and
+where the blob's boundary is a sharp step (at least 0.4 of the contrast) whose bright side is
+below the level, the edge is that step. The side edges are used
 only on a stretch near the end (from ``side_band[0]`` to ``side_band[1]`` object widths from the
 end, and only while the blob keeps its width near the end): that skips the corner rounding and the
 end's ellipse, and the gripper's fingers further up. Lines are fitted by least squares with
 iterative outlier rejection (3 robust sigmas).
 
 Limits (see the README's accuracy table): the renderer does not antialias, so a vertical edge is
-quantized to whole pixels; another dark object closer to the end than the ROI's margin merges
-with it (in the mid view the sleeve's front rim and the cavity's back rim meet at a gap of about
-0.5 mm); a lit chamfer brighter than the mid level counts as background.
+quantized to whole pixels (over a short stretch of side edges, as a needle's, a one-pixel step
+tilts θ by degrees); another dark object closer to the end than the ROI's margin merges with it;
+a lit chamfer or end face brighter than the mid level counts as background.
 
 ``ground_truth`` gives the same feature from the part's pose and the camera's projection, see its
 docstring; ``Tracker`` keeps the ROI on a moving feature over an image sequence.
@@ -123,7 +128,8 @@ def _edge(profile: np.ndarray, coarse: int, inside: int, bg: float, reach: int, 
     (the blob's first dark sample there), the object lying towards ``inside`` (+1: higher indices,
     -1: lower): where the profile crosses the mid level between ``bg`` and the object's level next
     to the edge (the darkest sample within ``window`` samples inside), within ``reach`` samples of
-    ``coarse``; NaN if it does not."""
+    ``coarse`` (lowered where a nearby object's halo keeps the background below it, see the
+    module's docstring); NaN if it does not."""
     n = len(profile)
     if not 0 <= coarse < n:
         return math.nan
@@ -309,8 +315,9 @@ def ground_truth(camera, part, end: str, samples: int = 720) -> Feature:
     chamfer) are sampled and projected; the feature is where the projected axis line crosses the
     projected rim furthest out along the axis (out of the end: down for a bottom end in an upright
     image). In a horizontal view the rim projects to an almost flat ellipse and that is its
-    middle; in a view from above (the mid view, 10°) a bottom end's silhouette ends at the rim's
-    nearest point, about r sin 10° below the face centre's projection, and a top end's at the
+    middle; in a view from an angle α above (or a part tilted by α towards the camera) a bottom
+    end's silhouette ends at the rim's nearest point, about r sin α below the face centre's
+    projection, and a top end's at the
     rim's furthest point, above it: the silhouette's end, not the projected face centre. (Not the
     rim's extreme along the axis direction: for a nearly flat ellipse under perspective that point
     slides along it.) ``contrast`` is 0 and ``width`` the projected rim's extent across the axis.
