@@ -220,7 +220,7 @@ class PrecisionTeacher:
             goal = self._m(mover)[2] * 1e3 + (12.0 if mover == self.stages[0].controllers[0] else 3.0)
             remaining = lambda: goal - self._m(mover)[2] * 1e3  # noqa: E731
             done, largest, smallest, limit = (lambda f: remaining() <= 0.01), 1.0, 0.05, 1.0
-        direction = 1.0 if stage.name == "move out" else -1.0
+        direction = 1.0 if stage.name.endswith("move out") else -1.0
         for _ in range(4 * c.max_steps):
             f = world_force(cell, tare)
             self.log.state({"m": self._m(mover), "f": f})
