@@ -123,3 +123,31 @@ def test_fundamental_matrix_of_the_microscopes(cell):
     state = EpipolarState(F, *frames)
     full = np.c_[frames[0].to_frame(x1), frames[1].to_frame(x2)]
     assert np.abs(state.complete(state.reduce(full))[:, 1] - full[:, 1]).max() < 1e-6
+
+
+def test_coil_demonstration_avoids_the_cantilever(config):
+    """Section VII.C: the teacher brings the coil down beside the bracket, in under the cantilever
+    and inserts it over the magnet, touching neither the cantilever nor its post."""
+    import pybullet as p
+
+    from workbench.demo.precision_teacher import PrecisionTeacher
+
+    cfg = config("experiment=precision_coil")
+    with Cell(cfg.physics, cfg.cell, seed=0) as cell:
+        teacher = PrecisionTeacher(cell, cfg, np.random.default_rng([0, 0, 1]), 0)
+        movers = [cell.parts["coil"].body, cell.manipulators["m1"].body]
+        obstacles = [cell.parts[n].body for n in ("cantilever", "post")]
+        touched = []
+
+        def tick():
+            cell.step()
+            if cell.step_count % 20 == 0:
+                touched.extend(1 for a in movers for b in obstacles
+                               if p.getContactPoints(a, b, physicsClientId=cell.client))
+
+        result = teacher.run(tick, lambda name: None, lambda *a: None)
+        assert result["inserted"], result
+        assert not touched
+        coil, magnet = cell.parts["coil"], cell.parts["magnet"]
+        assert np.linalg.norm(np.subtract(coil.pose()[0][:2], magnet.pose()[0][:2])) < 0.03  # over the magnet
+        assert coil.pose()[0][2] < magnet.top  # covering it

@@ -273,7 +273,7 @@ class PrecisionDemoConfig:
     step_noise: float = 0.03  # relative noise of a step (the teacher's hand)
     tolerance: float = 0.004  # mm / deg: the teacher is satisfied within this
     max_steps: int = 80  # per stage
-    insert_step: float = 0.05  # mm per step of a force-constrained insertion
+    insert_step: float = 0.1  # mm per step of a force-constrained insertion (at most; slower near the end)
     insert_depth: float = 0.05  # mm left between the sleeve's bottom and manipulator 3's plate
     lateral_force: float = 0.02  # N: above it the teacher corrects sideways during insertion
     contact_force: float = 0.05  # N: the needle touches the module's top
@@ -316,7 +316,7 @@ class EvaluateConfig:
     stages: int = 0  # actions of the skill's FSM to run; 0 = all
     stop_threshold: float = 0.3  # ε: an image feature guided action stops when ||ξ(t+1) - ξ(t)|| < ε px
     stop_threshold_um: float = 1.0  # ε of force constrained actions, µm
-    max_steps: int = 120  # per action
+    max_steps: int = 200  # per action
     perturb_step: int = 9  # at this step of the pose alignment object 2 is lifted suddenly (Fig. 9); -1 = never
     perturb_lift: float = 0.15  # mm
     position_gain: float = 1.0  # visual position controller: fraction of the image error per step

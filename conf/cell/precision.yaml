@@ -68,7 +68,7 @@ manipulators:
            max_acceleration: 40, resolution: 0.02, mass: 0.1, size: [14, 14, 4], stiffness: 3.0e5,
            color: [0.35, 0.35, 0.38, 1.0]}
     ft_sensor:
-      name: force
+      name: m3  # /wrench/m3
       flange_size: [8.0, 8.0, 2.0]
       filter: {order: 2, cutoff_hz: 20.0}
   focus_side:  # focus stages: each microscope slides along its optical axis (lens 8 mm under the stage)

@@ -21,6 +21,7 @@ precision:
   target_gap: 2.5
   approach: descend_first
   max_step: 0.6
+  insert_step: 0.15
   max_steps: 120
 cell:
   manipulators:
