@@ -135,7 +135,7 @@ def place_needle(cell: Cell, x: float, y: float, h: float) -> None:
     needle, sleeve = cell.parts["needle"], cell.parts["sleeve"]
     home = cell._glue_needle_home
     tip = home[2] - needle.spec.extra["bottom_offset"]
-    (sx, sy, sz), top = sleeve.pose()[0], sleeve.pose()[0][2] - sleeve.spec.extra["bottom_offset"] + sleeve.spec.extra["height"]
+    (sx, sy, _), top = sleeve.pose()[0], sleeve.pose()[0][2] - sleeve.spec.extra["bottom_offset"] + sleeve.spec.extra["height"]
     cell.manipulators["m2"].move(x=sx + x - home[0], y=sy + y - home[1], z=top + h - tip)
     wait(cell, "m2", what=f"at x={x}, y={y}, h={h}")
 
