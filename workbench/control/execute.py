@@ -178,14 +178,18 @@ class SkillExecutor:
             q, _ = m.joint_positions()
             return np.array([m.servos[i].encoder(q[i]) for i in range(3)]) * 1e3  # µm
 
-        start, target, ref = encoders(), np.asarray(action.target), {}
+        start, target, ref, previous = encoders(), np.asarray(action.target), {}, None
         for t in range(ev.max_steps):
             xi_m, f = encoders() - start, world_force(cell, tare) * 1e3  # µm, mN
             log.state({"m": (start + xi_m) * 1e-6, "f": f * 1e-3}, **ref)
             x = xi_m - target
             x_next = x + action.seds.predict(x[None])[0]
-            if np.linalg.norm(x_next - x) < ev.stop_threshold_um:
-                return {"ok": True, "steps": t, "final_um": xi_m.tolist()}
+            # done when the DS has converged, or the motion has come to rest against its constraint
+            # (the DS step and giving way to the force balance: a needle on the module's top)
+            if np.linalg.norm(x_next - x) < ev.stop_threshold_um or (
+                    previous is not None and np.linalg.norm(xi_m - previous) < ev.stop_threshold_um):
+                return {"ok": True, "steps": t, "final_um": xi_m.tolist(), "force_mN": f.tolist()}
+            previous = xi_m
             f_ref = action.coupled.infer(x_next)
             # eq. 13 with Λ = I: the DS step, plus giving way to the force error through the stiffness
             step = (x_next - x) + (f - f_ref) / STIFFNESS
