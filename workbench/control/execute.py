@@ -18,8 +18,9 @@ import cv2
 import numpy as np
 
 from ..demo.attention import AttentionLog, Stage
-from ..demo.precision_teacher import (FORCE_SENSOR, TASKS, VIEWS, end_point, move_by, start_pose, wait_for,
-                                      world_force)
+from ..demo.precision_teacher import (FORCE_SENSOR, TASKS, VIEWS, encoders, end_point, move_by, start_pose,
+                                      view_images, wait_for, world_force)
+from ..learn.actions import ATTENTION
 from ..learn.action_models import frames_on, image_state, load_skill
 from ..vision.epipolar import projection
 from ..vision.features import fold_theta
@@ -93,11 +94,6 @@ class SkillExecutor:
         self.vision = TwoViews([cell.cameras[v] for v in VIEWS])
         self.result: dict = {"task": cfg.precision.task, "start": self.start, "actions": []}
 
-    def _images(self) -> list[np.ndarray]:
-        images = self.capture() if self.capture is not None else {
-            v: self.cell.cameras[v].render(self.cell.lights) for v in VIEWS}
-        return [images[v] for v in VIEWS]
-
     def _wait(self, tick, names) -> None:
         wait_for(self.cell, tick, names, self.settle)
 
@@ -110,9 +106,7 @@ class SkillExecutor:
         try:
             for action in self.actions:  # the FSM: the next node once this action has succeeded
                 phase(action.name)
-                attention = {"image_feature_guided": ("Ip1", "Id1", "Ip2", "Id2"), "force_constrained": ("m", "f"),
-                             "grip": ("grip",), "glue": ("glue",)}[action.action_class]
-                log.attend(Stage(action.name, attention, tuple(action.controllers),
+                log.attend(Stage(action.name, ATTENTION[action.action_class], tuple(action.controllers),
                                  tuple(action.objects.get(k, "") for k in sorted(action.objects))))
                 run = {"image_feature_guided": self._image_action, "force_constrained": self._force_action,
                        "grip": self._grip_action, "glue": self._glue_action}[action.action_class]
@@ -145,7 +139,7 @@ class SkillExecutor:
             if t == perturb:  # object 2 lifted suddenly (Fig. 9)
                 self._move("m3", z=ev.perturb_lift)
                 self._wait(tick, ("m3",))
-            values = self.vision.read(self._images())
+            values = self.vision.read(view_images(cell, self.capture))
             if values is None:
                 return {"ok": False, "steps": t, "error": "the vision lost the objects"}
             xi, _ = image_state(F, *(np.asarray(values[k]) for k in ("Ip1", "Id1", "Ip2", "Id2")))
@@ -174,13 +168,9 @@ class SkillExecutor:
         m = cell.manipulators[mover]
         tare = np.asarray(cell.manipulators[FORCE_SENSOR].sensor.filtered[:3]).copy()
 
-        def encoders():
-            q, _ = m.joint_positions()
-            return np.array([m.servos[i].encoder(q[i]) for i in range(3)]) * 1e3  # µm
-
-        start, target, ref, previous = encoders(), np.asarray(action.target), {}, None
+        start, target, ref, previous = encoders(m) * 1e3, np.asarray(action.target), {}, None  # µm
         for t in range(ev.max_steps):
-            xi_m, f = encoders() - start, world_force(cell, tare) * 1e3  # µm, mN
+            xi_m, f = encoders(m) * 1e3 - start, world_force(cell, tare) * 1e3  # µm, mN
             log.state({"m": (start + xi_m) * 1e-6, "f": f * 1e-3}, **ref)
             x = xi_m - target
             x_next = x + action.seds.predict(x[None])[0]

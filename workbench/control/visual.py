@@ -67,8 +67,7 @@ class AttitudeController:
     def __init__(self, P1, P2, manipulator_cfg, axes=("rx", "ry"), gain: float = 1.0):
         self.Ps, self.gain = (np.asarray(P1, float), np.asarray(P2, float)), float(gain)
         self.kin = Kinematics(manipulator_cfg)
-        self.names = list(manipulator_cfg.axes)
-        self.axes = [self.names.index(a) for a in axes]
+        self.axes = [list(manipulator_cfg.axes).index(a) for a in axes]
 
     def _angles(self, q, X) -> np.ndarray:
         _, rot = self.kin.forward(q)

@@ -16,6 +16,7 @@ import numpy as np
 import pybullet as p
 
 from ..learn.actions import IMAGE
+from ..vision.features import end_geometry
 from ..vision.objects import TwoViews
 from .attention import AttentionLog, Stage
 from .scripted import DemoFailed
@@ -53,10 +54,19 @@ def world_force(cell, tare) -> np.ndarray:
 
 def end_point(part, end: str) -> np.ndarray:
     """World position (mm) of a part's end face centre (bottom or top), from its pose."""
-    pos, orn = part.pose()
-    axis = np.array(p.getMatrixFromQuaternion(orn)).reshape(3, 3)[:, 2]
-    bottom = np.asarray(pos) - axis * part.spec.extra["bottom_offset"]
-    return bottom + axis * part.spec.extra["height"] if end == "top" else bottom
+    return end_geometry(part, end)[0]
+
+
+def view_images(cell, capture) -> list[np.ndarray]:
+    """Image 1 and image 2 now: through the recorder (``capture``, so they are recorded) or rendered."""
+    images = capture() if capture is not None else {v: cell.cameras[v].render(cell.lights) for v in VIEWS}
+    return [images[v] for v in VIEWS]
+
+
+def encoders(manipulator) -> np.ndarray:
+    """The x, y, z axes' encoder readings (mm)."""
+    q, _ = manipulator.joint_positions()
+    return np.array([manipulator.servos[i].encoder(q[i]) for i in range(3)])
 
 
 def start_pose(cell, cfg, stage: Stage, rng: np.random.Generator, wide: bool) -> dict:
@@ -129,9 +139,7 @@ class PrecisionTeacher:
         wait_for(self.cell, tick, names, self.cfg.settle)
 
     def _m(self, name: str) -> list[float]:
-        m = self.cell.manipulators[name]
-        q, _ = m.joint_positions()
-        return [m.servos[i].encoder(q[i]) * 1e-3 for i in range(3)]  # x, y, z axes, m
+        return (encoders(self.cell.manipulators[name]) * 1e-3).tolist()  # m
 
     def run(self, tick, phase, emit) -> dict:
         self.log = AttentionLog(emit, lambda: self.cell.time)
@@ -152,9 +160,7 @@ class PrecisionTeacher:
 
     # -- image feature guided motion -------------------------------------------------------------
     def _read_images(self, stage: Stage) -> dict:
-        images = self.capture() if self.capture is not None else {
-            v: self.cell.cameras[v].render(self.cell.lights) for v in VIEWS}
-        values = self.vision.read([images[v] for v in VIEWS])
+        values = self.vision.read(view_images(self.cell, self.capture))
         if values is None:
             raise DemoFailed(f"stage {stage.name!r}: the vision lost the objects")
         return values

@@ -33,12 +33,12 @@ def tracking_errors(recording, segment: int = 0) -> dict:
             return tracking_errors(rec, segment)
     rows = sorted((m.payload for m in recording.messages("/demo/state") if m.payload["segment"] == segment),
                   key=lambda r: r["t"])
-    pairs = [(a, b) for a, b in zip(rows, rows[1:]) if "ref_Ip1" in b]
+    tracked = [r for r in rows[1:] if "ref_Ip1" in r]  # each with the reference sent one step earlier
     out = {}
     for i, view in enumerate(VIEWS):
         pos = [np.hypot(*(np.asarray(b["Ip1"][2 * i:2 * i + 2]) - np.asarray(b["ref_Ip1"][2 * i:2 * i + 2])))
-               for _, b in pairs]
-        ang = [abs(b["Id2"][i] - b["ref_Id2"][i]) for _, b in pairs]
+               for b in tracked]
+        ang = [abs(b["Id2"][i] - b["ref_Id2"][i]) for b in tracked]
         out[view] = {name: _figures(values) for name, values in (("position_px", pos), ("direction_deg", ang))}
     out["steps"] = len(rows)
     return out

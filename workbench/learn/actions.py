@@ -22,6 +22,8 @@ CLASSES = {
     "grip": "gripping: {grip} selected",
     "glue": "glue dispensing: {glue} selected",
 }
+# the attention an execution of each class records (Algorithm 2 reads what Algorithm 1 attended)
+ATTENTION = {"image_feature_guided": IMAGE, "force_constrained": ("m", "f"), "grip": ("grip",), "glue": ("glue",)}
 
 
 def action_class(attention) -> str:
