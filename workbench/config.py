@@ -258,13 +258,14 @@ class PrecisionDemoConfig:
     selective attention; demos ``full_demos`` and later only demonstrate the pose alignment, from
     more widely varied starts (Fig. 8a's 7 + 7)."""
 
-    task: str = "sleeve_cavity"  # sleeve_cavity (9 stages, Fig. 7) | coil_cylinder (align, insert)
+    task: str = "sleeve_cavity"  # sleeve_cavity (9 stages, Fig. 7) | coil_cylinder (align, insert) | sleeve_insertion
     full_demos: int = 7  # demos 0 .. full_demos-1 demonstrate the whole skill
     start_xy: float = 0.7  # mm, object 1's start offset from the target (uniform ±), full demos
     start_xy_wide: float = 1.0  # mm, the alignment-only demos
     start_offset: list[float] = field(default_factory=lambda: [0.0, 0.0])  # mm, mean lateral start offset
     start_gap: list[float] = field(default_factory=lambda: [1.2, 2.2])  # mm above object 2 (uniform)
     start_tilt: float = 1.2  # deg, object 2's tilt about x and y (uniform ±)
+    start_attitude: float = 0.0  # deg, object 1's inclination relative to object 2 in each view (uniform ±), set by turning object 2
     target_gap: float = 1.0  # mm between object 1's end and object 2's end once aligned
     approach: str = "lateral_first"  # lateral_first (over object 2, then down) | descend_first (down, then in)
     gain: list[float] = field(default_factory=lambda: [0.25, 0.4])  # fraction of the error per step
@@ -276,6 +277,7 @@ class PrecisionDemoConfig:
     insert_step: float = 0.1  # mm per step of a force-constrained insertion (at most; slower near the end)
     insert_depth: float = 0.05  # mm left between the sleeve's bottom and manipulator 3's plate
     lateral_force: float = 0.02  # N: above it the teacher corrects sideways during insertion
+    axial_force: float = 0.2  # N: the insertion slows as the axial force grows, and backs off beyond it
     contact_force: float = 0.05  # N: the needle touches the module's top
     glue_volume: float = 10.0  # nl dispensed at the joint
     settle: float = 0.05  # s waited after each step before the state is read
@@ -321,6 +323,18 @@ class EvaluateConfig:
     perturb_lift: float = 0.15  # mm
     position_gain: float = 1.0  # visual position controller: fraction of the image error per step
     attitude_gain: float = 1.0  # visual attitude controller
+    # seed 001, force constrained actions: the compliant motion controller (eq. 13)
+    stiffness_method: str = "proposed"  # Γ: proposed (eq. 14) | stiffness_profile (Ureche et al. 2015) | constant
+    stiffness: float = 10.0  # mN/µm, Λ's diagonal (section VII.B.5)
+    # the insertion study (experiment=insertion_stiffness, Table II): every method of stiffness_methods
+    # under every attitude of attitudes, `executions` runs each; no attitudes = the skill's ordinary executions
+    attitudes: list[str] = field(default_factory=list)  # settings to run (e.g. [A, B, C, D, E]); [] = no study
+    attitude_settings: dict[str, list[float]] = field(default_factory=lambda: {  # object 1's [side, mid]
+        "A": [90.0, 90.0], "B": [90.5, 90.5], "C": [89.5, 89.5], "D": [89.5, 90.5], "E": [90.5, 89.5]})  # deg
+    stiffness_methods: list[str] = field(default_factory=lambda: ["proposed", "stiffness_profile", "constant"])
+    attitude: list[float] = field(default_factory=list)  # this execution's setting (the study sets it); empty = as demonstrated
+    force_limit: float = 1000.0  # mN: an insertion whose force exceeds it has failed (damaged parts)
+    depth_tolerance: float = 0.05  # mm: an insertion succeeds when object 1 ends this close to its demonstrated depth
 
 
 @dataclass

@@ -171,6 +171,7 @@ parts:
     visual_segments: 96  # drawn as a 96-sided prism (TinyRenderer's own cylinder tilts its silhouette ~1° in the mid view); collides as the exact cylinder
     mass: 0.0005
     support: m3/palm
+    inertia_scale: 100.0  # rigid welds (see PartConfig)
     color: [0.55, 0.5, 0.42, 1.0]
   sleeve:  # object 1: a tube the cavity fits into with 10 µm diametral clearance, held by gripper 1
     kind: hole
@@ -182,6 +183,7 @@ parts:
     segments: 24
     mass: 0.0003
     held_by: m1
+    inertia_scale: 100.0  # rigid welds (see PartConfig)
     color: [0.3, 0.32, 0.36, 1.0]
   needle:  # the glue needle, held by gripper 2
     kind: peg
@@ -190,6 +192,7 @@ parts:
     length: 6.0
     mass: 0.0002
     held_by: m2
+    inertia_scale: 100.0  # rigid welds (see PartConfig)
     color: [0.2, 0.2, 0.22, 1.0]  # dark steel: it shows against the backlights
 dispensers:
   glue: {tool: needle, rate: 20.0}  # nl/s while on; the dispensed volume is on /io

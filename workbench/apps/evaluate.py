@@ -58,6 +58,8 @@ def evaluate_precision(run_dir: Path, job) -> Path:
     if not (Path(run_dir) / SKILL_DIR / "skill.json").exists():
         print("  models/skill missing: fitting it")
         learn_skill(run_dir, job)
+    if job.evaluate.attitudes:
+        return evaluate_insertion(run_dir, job)
     result = evaluate_skill(run_dir, job)
     path = write(run_dir, result)
     print(f"  executions: success rate {result['success_rate']:.2f}")
@@ -68,6 +70,24 @@ def evaluate_precision(run_dir: Path, job) -> Path:
                   f"{row['position_px']['max']['mean']:.2f} final {row['position_px']['final']['mean']:.2f} | "
                   f"direction deg rms {row['direction_deg']['rms']['mean']:.3f} max "
                   f"{row['direction_deg']['max']['mean']:.3f} final {row['direction_deg']['final']['mean']:.3f}")
+    return path
+
+
+def evaluate_insertion(run_dir: Path, job) -> Path:
+    """Seed 001's insertion study: every stiffness method under every attitude (Table II)."""
+    from omegaconf import OmegaConf
+
+    from ..eval.insertion import PAPER_TABLE2, run_study, table2
+    from ..eval.precision import write
+
+    rows = run_study(Path(run_dir), job)
+    table = table2(rows)
+    path = write(run_dir, {"settings": OmegaConf.to_container(job.evaluate, resolve=True),
+                           "insertion": {"runs": rows, "table2": table, "paper": PAPER_TABLE2}})
+    for method, by_att in table.items():
+        print(f"  {method:17s} " + "  ".join(
+            f"{a}: {c['time_steps']['mean']:.0f} steps, {c['max_force_error_mN']['mean']:.1f} mN, "
+            f"{c['success_rate']:.0%}" for a, c in by_att.items()))
     return path
 
 

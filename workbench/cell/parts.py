@@ -28,6 +28,9 @@ class PartConfig:
     color: list[float] = field(default_factory=lambda: [0.8, 0.5, 0.2, 1.0])
     friction: float = 0.5  # Bullet multiplies the two bodies' coefficients
     held_by: str = ""  # a manipulator whose gripper holds the part at the start (then no support)
+    inertia_scale: float = 1.0  # multiplies the rotational inertia: a gram part welded between heavy
+    #                             links makes Bullet's iterative solver give way (welds turn ~0.3° under
+    #                             50 mN); 100 keeps them rigid. Quasi-static motions are unaffected.
 
 
 @dataclass

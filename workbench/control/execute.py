@@ -26,9 +26,8 @@ from ..vision.epipolar import projection
 from ..vision.features import fold_theta
 from ..vision.frames import EpipolarState
 from ..vision.objects import TwoViews
+from .stiffness import compliant_step, modulation
 from .visual import AttitudeController, PositionController, triangulate
-
-STIFFNESS = 10.0  # mN/µm, the compliant motion controller's k (section VII.B.5)
 
 
 def image_references(action, F, values: dict, x_next: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -90,9 +89,10 @@ class SkillExecutor:
         if self.ev.stages > 0:
             self.actions = self.actions[: self.ev.stages]
         stages = TASKS[cfg.precision.task]
-        self.start = start_pose(cell, cfg.precision, stages[0], rng, wide=True)
+        self.start = start_pose(cell, cfg.precision, stages[0], rng, wide=True, attitude=list(self.ev.attitude) or None)
         self.vision = TwoViews([cell.cameras[v] for v in VIEWS])
-        self.result: dict = {"task": cfg.precision.task, "start": self.start, "actions": []}
+        self.result: dict = {"task": cfg.precision.task, "start": self.start, "actions": [],
+                             "stiffness_method": self.ev.stiffness_method}
 
     def _wait(self, tick, names) -> None:
         wait_for(self.cell, tick, names, self.settle)
@@ -161,18 +161,20 @@ class SkillExecutor:
             self._wait(tick, action.controllers)
         return {"ok": False, "steps": ev.max_steps, "error": f"not converged in {ev.max_steps} steps"}
 
-    # -- force constrained motion (section VI.C, constant stiffness: Λ = I) ----------------------
+    # -- force constrained motion (section VI.C-D): eq. 13 with the modulation evaluate.stiffness_method
     def _force_action(self, action, log, tick) -> dict:
         cell, ev = self.cell, self.ev
         mover = action.controllers[0]
         m = cell.manipulators[mover]
+        method = modulation(ev.stiffness_method, action)
         tare = np.asarray(cell.manipulators[FORCE_SENSOR].sensor.filtered[:3]).copy()
-
         start, target, ref, previous = encoders(m) * 1e3, np.asarray(action.target), {}, None  # µm
         for t in range(ev.max_steps):
             xi_m, f = encoders(m) * 1e3 - start, world_force(cell, tare) * 1e3  # µm, mN
-            log.state({"m": (start + xi_m) * 1e-6, "f": f * 1e-3}, **ref)
             x = xi_m - target
+            f_now, cov = action.coupled.infer(x, return_cov=True)
+            gamma = method.factor(x, f, f_now, np.sqrt(np.diag(cov)))  # from the force error now
+            log.state({"m": (start + xi_m) * 1e-6, "f": f * 1e-3}, gamma=gamma.tolist(), **ref)
             x_next = x + action.seds.predict(x[None])[0]
             # done when the DS has converged, or the motion has come to rest against its constraint
             # (the DS step and giving way to the force balance: a needle on the module's top)
@@ -180,10 +182,10 @@ class SkillExecutor:
                     previous is not None and np.linalg.norm(xi_m - previous) < ev.stop_threshold_um):
                 return {"ok": True, "steps": t, "final_um": xi_m.tolist(), "force_mN": f.tolist()}
             previous = xi_m
-            f_ref = action.coupled.infer(x_next)
-            # eq. 13 with Λ = I: the DS step, plus giving way to the force error through the stiffness
-            step = (x_next - x) + (f - f_ref) / STIFFNESS
-            ref = {"ref_m": ((start + x_next + target) * 1e-6).tolist(), "ref_f": (f_ref * 1e-3).tolist()}
+            f_ref, cov_next = action.coupled.infer(x_next, return_cov=True)
+            step = compliant_step(xi_m, x_next + target, f, f_ref, gamma, ev.stiffness) - xi_m
+            ref = {"ref_m": ((start + x_next + target) * 1e-6).tolist(), "ref_f": (f_ref * 1e-3).tolist(),
+                   "sigma_f": (np.sqrt(np.diag(cov_next)) * 1e-3).tolist()}
             self._move(mover, **dict(zip("xyz", step * 1e-3)))
             self._wait(tick, (mover,))
         return {"ok": False, "steps": ev.max_steps, "error": f"not converged in {ev.max_steps} steps"}

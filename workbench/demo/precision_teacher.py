@@ -38,7 +38,10 @@ COIL_CYLINDER = (
     Stage("pose alignment", IMAGE, ("m1",), ("coil", "magnet")),
     Stage("compliant insertion", ("m", "f"), ("m1",)),
 )
-TASKS = {"sleeve_cavity": SLEEVE_CAVITY, "coil_cylinder": COIL_CYLINDER}
+SLEEVE_INSERTION = (  # the compliant insertion on its own, from an aligned start (section VII.B.4-5)
+    Stage("compliant insertion", ("m", "f"), ("m1",), ("sleeve", "cavity")),
+)
+TASKS = {"sleeve_cavity": SLEEVE_CAVITY, "coil_cylinder": COIL_CYLINDER, "sleeve_insertion": SLEEVE_INSERTION}
 VIEWS = ("side", "mid")  # image 1, image 2 of the state
 FORCE_SENSOR = "m3"
 
@@ -69,9 +72,39 @@ def encoders(manipulator) -> np.ndarray:
     return np.array([manipulator.servos[i].encoder(q[i]) for i in range(3)])
 
 
-def start_pose(cell, cfg, stage: Stage, rng: np.random.Generator, wide: bool) -> dict:
+def inclination(cell, o1, o2) -> np.ndarray:
+    """Object 1's true axis angle relative to object 2's in image 1 and image 2 (deg; 90 = parallel)."""
+    truth = TwoViews([cell.cameras[v] for v in VIEWS]).truth(o1, o2)
+    return 90.0 + np.array(truth["Id1"]) - np.array(truth["Id2"])
+
+
+def set_attitude(cell, o1, o2, attitude, tolerance: float = 0.005) -> np.ndarray:
+    """Turn object 2 on manipulator 3 (rx, ry) until object 1's inclination relative to it in the two
+    views is ``attitude`` [side, mid] deg (Table II's settings A-E); returns the inclination reached.
+    Newton steps on the 2x2 Jacobian of the two inclinations in (rx, ry), probed first."""
+    m3 = cell.manipulators["m3"]
+    now = inclination(cell, o1, o2)
+    J = np.zeros((2, 2))
+    for k, axis in enumerate(("rx", "ry")):
+        move_by(m3, **{axis: 0.2})
+        settle_all(cell)
+        J[:, k] = (inclination(cell, o1, o2) - now) / 0.2
+        move_by(m3, **{axis: -0.2})
+        settle_all(cell)
+    for _ in range(6):
+        error = np.asarray(attitude, float) - inclination(cell, o1, o2)
+        if np.abs(error).max() < tolerance:
+            break
+        move_by(m3, **dict(zip(("rx", "ry"), np.linalg.solve(J, error))))
+        settle_all(cell)
+    return inclination(cell, o1, o2)
+
+
+def start_pose(cell, cfg, stage: Stage, rng: np.random.Generator, wide: bool, attitude=None) -> dict:
     """Put object 1 at a random start above object 2 (and tilt object 2 when manipulator 3 is
-    one of the stage's controllers), settle, and restart the clock; returns the axis offsets."""
+    one of the stage's controllers; or set object 1's inclination relative to object 2 to
+    ``attitude``, or at random within ±start_attitude), settle, and restart the clock; returns the
+    axis offsets."""
     o1, o2 = (cell.parts[n] for n in stage.objects)
     spread = cfg.start_xy_wide if wide else cfg.start_xy
     home_gap = end_point(o1, "bottom")[2] - end_point(o2, "top")[2]
@@ -82,12 +115,25 @@ def start_pose(cell, cfg, stage: Stage, rng: np.random.Generator, wide: bool) ->
     if "m3" in stage.controllers:
         start |= {"rx": rng.uniform(-cfg.start_tilt, cfg.start_tilt), "ry": rng.uniform(-cfg.start_tilt, cfg.start_tilt)}
         cell.manipulators["m3"].move(rx=start["rx"], ry=start["ry"])
-    for _ in range(20):  # until every manipulator has arrived (a long start move takes seconds)
+    settle_all(cell)
+    if attitude is None and cfg.start_attitude > 0:
+        attitude = 90.0 + rng.uniform(-cfg.start_attitude, cfg.start_attitude, 2)
+    if attitude is not None:
+        start["attitude"] = set_attitude(cell, o1, o2, attitude).tolist()
+        # turning object 2 moved its end: object 1 back over it at the same offset
+        error = end_point(o2, "top") + [start["x"], start["y"], start["z"] + home_gap] - end_point(o1, "bottom")
+        move_by(cell.manipulators[stage.controllers[0]], **dict(zip("xyz", error)))
+        settle_all(cell)
+    cell.reset_clock()
+    return start
+
+
+def settle_all(cell) -> None:
+    """Until every manipulator has arrived (a long start move takes seconds)."""
+    for _ in range(20):
         cell.settle(0.5)
         if all(m.settled(0.0005) for m in cell.manipulators.values()):
             break
-    cell.reset_clock()
-    return start
 
 
 def wait_for(cell, tick, names, settle: float, limit: float = 2.0) -> None:
@@ -236,7 +282,10 @@ class PrecisionTeacher:
                 self.result["failure"] = f"stage {stage.name!r}: force {np.round(f, 3).tolist()} N over {limit} N"
                 return False
             # a person slows down as the end comes near: a third of what is left, within the bounds
-            step = np.array([0.0, 0.0, direction * float(np.clip(0.35 * remaining(), smallest, largest))])
+            speed = float(np.clip(0.35 * remaining(), smallest, largest))
+            if stage.name == "compliant insertion":  # pressing harder: slower, beyond axial_force back off
+                speed *= float(np.clip(1.0 - f[2] / c.axial_force, -0.5, 1.0))
+            step = np.array([0.0, 0.0, direction * speed])
             lateral = f[:2]
             if np.abs(lateral).max() > c.lateral_force:  # give way sideways (10 mN per µm)
                 step[:2] += lateral * 1e-1

@@ -73,6 +73,7 @@ class Action:
     params: dict = field(default_factory=dict)  # F (image actions), grip state, glue volume, demos
     seds: SEDS | None = None
     coupled: CoupledGMR | None = None
+    profile: CoupledGMR | None = None  # force constrained: the stiffness profile γ over the motion
 
     def save(self, directory) -> Path:
         d = Path(directory) / f"action_{self.index:02d}"
@@ -80,7 +81,7 @@ class Action:
         doc = {k: getattr(self, k) for k in ("index", "name", "action_class", "controllers", "objects", "target",
                                              "params")}
         (d / "action.json").write_text(json.dumps(doc, indent=1))
-        for key in ("seds", "coupled"):
+        for key in MODELS:
             model = getattr(self, key)
             if model is not None:
                 model.save(d / f"{key}.json")
@@ -91,10 +92,9 @@ class Action:
         d = Path(directory)
         doc = json.loads((d / "action.json").read_text())
         action = cls(**doc)
-        if (d / "seds.json").exists():
-            action.seds = SEDS.load(d / "seds.json")
-        if (d / "coupled.json").exists():
-            action.coupled = CoupledGMR.load(d / "coupled.json")
+        for key, model in MODELS.items():
+            if (d / f"{key}.json").exists():
+                setattr(action, key, model.load(d / f"{key}.json"))
         return action
 
 
@@ -126,7 +126,13 @@ def fit_action(index: int, segments, cfg) -> Action:
                                                        target=np.zeros(target.shape))
     action.coupled = CoupledGMR(cfg.coupled_components, random_state=cfg.seed).fit(
         relative, [c for _, c in pairs], target=np.zeros(target.shape))
+    if first.action_class == "force_constrained":
+        from ..control.stiffness import fit_profile
+        action.profile = fit_profile(relative, [c for _, c in pairs], cfg.coupled_components, cfg.seed)
     return action
+
+
+MODELS = {"seds": SEDS, "coupled": CoupledGMR, "profile": CoupledGMR}
 
 
 def save_skill(actions: list[Action], directory) -> Path:

@@ -6,6 +6,7 @@ from pathlib import Path
 from typing import Sequence
 
 from . import document
+from .insertion import insertion_csv
 from .run import Run
 from .sections import Section, default_sections
 
@@ -18,4 +19,5 @@ def build_report(run_dir: Path, out_dir: Path, keyframes: int = 6,
         blocks = [block for section in sections for block in section(run)]
     out_dir = Path(out_dir)
     page, _ = document.write(blocks, out_dir)
+    insertion_csv([run_dir], out_dir)  # insertion.csv of an insertion study run, else nothing
     return page

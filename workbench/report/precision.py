@@ -559,12 +559,14 @@ def precision_blocks(run) -> list[Block]:
             continue
         blocks += fig8_blocks(action, segs, int(run.seed or 0))
     ev = read_precision_evaluation(run_dir)
+    from .insertion import insertion_blocks  # [] unless evaluation.json has an insertion study
+    insertion = insertion_blocks(run)
     if ev is not None:
         blocks += fig9_blocks(run_dir, ev, actions, evaluate_settings(run_dir))
         blocks += table1_blocks(ev)
-    elif actions:
+    elif actions and not insertion:
         blocks.append(Para("No precision evaluation.json: run `workbench evaluate` for Fig. 9 and Table I."))
-    return blocks
+    return blocks + insertion
 
 
 def precision_section(run) -> Iterable[Block]:

@@ -13,6 +13,7 @@ from . import document
 from .amp import sweep_blocks as amp_sweep_blocks
 from .build import build_report
 from .document import Heading, Para, Table
+from .insertion import insertion_csv, insertion_sweep_blocks
 from .precision import sweep_blocks as precision_sweep_blocks
 from .run import read_summary
 
@@ -87,7 +88,7 @@ def sweep_blocks(sweep_dir: Path) -> list:
                Para("Mean ± sample standard deviation over the jobs of each setting (the swept overrides "
                     "other than `seed`) of each job's mean over its demonstrations."),
                Table(["setting", "jobs", "inserted [%]", *[m[0] for m in METRICS]], agg)]
-    return blocks + amp_sweep_blocks(groups) + precision_sweep_blocks(groups)
+    return blocks + amp_sweep_blocks(groups) + precision_sweep_blocks(groups) + insertion_sweep_blocks(groups)
 
 
 def build_sweep_report(sweep_dir: Path, out_dir: Path, keyframes: int = 6) -> Path:
@@ -96,4 +97,5 @@ def build_sweep_report(sweep_dir: Path, out_dir: Path, keyframes: int = 6) -> Pa
     for job in job_dirs(sweep_dir):
         build_report(job, out_dir / job.name, keyframes=keyframes)
     page, _ = document.write(sweep_blocks(Path(sweep_dir)), out_dir)
+    insertion_csv(job_dirs(sweep_dir), out_dir)  # every job's insertion study runs, if any
     return page

@@ -1,0 +1,30 @@
+# @package _global_
+# Seed 001, force: the compliant insertion and its stiffness modulation (section VII.B.4-5, Table II,
+# Fig. 10). The teacher inserts the sleeve over the cavity from an aligned start (10 µm alignment
+# error, object 1 inclined up to ±0.5° to object 2 in each view (manipulator 3 turns object 2)), moving it down and
+# correcting sideways to keep the force in range; `workbench learn` fits the motion DS (SEDS, K = 3)
+# and the coupled force (GMR, K = 3, the ±3σ band) and the stiffness profile; `workbench evaluate`
+# executes the insertion under the attitude settings A-E with each modulation method (proposed,
+# stiffness_profile, constant); `workbench report` writes Table II, Fig. 10 and insertion.csv.
+defaults:
+  - override /cell: precision
+  - override /demo: precision
+
+name: insertion_stiffness
+demos: 8
+record:
+  rates: {state: 50.0, wrench: 250.0}
+precision:
+  task: sleeve_insertion
+  full_demos: 8
+  start_xy: 0.01  # mm: the alignment error the pose alignment leaves
+  start_xy_wide: 0.01
+  start_gap: [0.99, 1.01]  # the pose alignment leaves a precise gap (ξm is relative to the start)
+  start_attitude: 0.5
+learn:
+  fcm_components: 3  # the paper's K = 2 leaves a sluggish attractor: 92 DS steps and 21 µm short, K = 3: 68, 10 µm
+  coupled_components: 3  # section VII.B.4
+evaluate:
+  max_steps: 400  # the stiffness profile method inserts slowly (paper: up to 159 steps)
+  executions: 1  # per method and attitude (more over --multirun seeds: new start offsets)
+  attitudes: [A, B, C, D, E]  # evaluate.attitude_settings: object 1's [side, mid] inclination, deg (section VII.B.5)

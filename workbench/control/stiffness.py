@@ -1,0 +1,117 @@
+"""The compliant motion controller of seed 001 (eq. 13) and its stiffness modulation (section VI.D).
+
+Eq. 13, per manipulator axis i with stiffness k_i (Λ) and modulation factor γ_i ∈ [0, 1] (Γ):
+
+    ξm(t+1) = ξm(t) + Γ (ξmr(t+1) - ξm(t)) + (I - Γ) Λ⁻¹ (ξf(t) - ξfr(t+1))
+
+γ = 1 is position control along the DS reference, γ = 0 force control towards the desired force.
+Our forces are what the environment exerts on object 1 (world axes), the opposite of the paper's
+sensor reading, so its ξfr - ξf reads ξf - ξfr here: pushed harder than desired, give way.
+
+Three ways to set Γ each step, one interface (``factor``):
+
+* ``proposed``: eq. 14, a sigmoid of the force error |e_f| against the allowed band's σ_f: high
+  while |e_f| < σ_f, 1/2 at 2σ_f, low beyond 3σ_f;
+* ``stiffness_profile``: Ureche et al. 2015 as seed 001 describes it: the demonstrations are
+  brought to a common time base; at each time the variances of position and of force across the
+  demonstrations, averaged over a 5-step window, each normalised by its largest value; the
+  variable the demonstrations agree on is the one the task holds, so
+  γ = (1 - v_m) / ((1 - v_m) + (1 - v_f)); the profile γ over the motion (||ξm - ξm*||) is
+  learned with a GMM (GMR, as the coupled force);
+* ``constant``: Γ = I.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..learn.coupled import CoupledGMR
+
+PROFILE_WINDOW = 5  # steps (section VII.B.5)
+
+
+def compliant_step(xi_m, xi_mr, f, f_ref, gamma, stiffness) -> np.ndarray:
+    """Eq. 13: the next position reference from the current position ξm, the DS's next state ξmr,
+    the measured force ξf, the desired force ξfr, the factors Γ (diagonal) and Λ (diagonal, force
+    per length). Any consistent units (here µm, mN, mN/µm)."""
+    xi_m, gamma = np.asarray(xi_m, float), np.asarray(gamma, float)
+    return xi_m + gamma * (np.asarray(xi_mr) - xi_m) + (1.0 - gamma) * (np.asarray(f) - np.asarray(f_ref)) / stiffness
+
+
+def force_constraint_factor(e_f, sigma_f) -> np.ndarray:
+    """Eq. 14: γ_i = 1 - 1 / (1 + exp(-2 (|e_fi| - 2 σ_fi) / σ_fi))."""
+    e, s = np.abs(np.asarray(e_f, float)), np.maximum(np.asarray(sigma_f, float), 1e-9)
+    return 1.0 - 1.0 / (1.0 + np.exp(-2.0 * (e - 2.0 * s) / s))
+
+
+class ForceConstraint:
+    name = "proposed"
+
+    def factor(self, x, f, f_ref, sigma_f) -> np.ndarray:
+        return force_constraint_factor(np.asarray(f) - np.asarray(f_ref), sigma_f)
+
+
+class ConstantStiffness:
+    name = "constant"
+
+    def factor(self, x, f, f_ref, sigma_f) -> np.ndarray:
+        return np.ones(len(f_ref))
+
+
+class StiffnessProfile:
+    name = "stiffness_profile"
+
+    def __init__(self, profile: CoupledGMR):
+        self.profile = profile
+
+    def factor(self, x, f, f_ref, sigma_f) -> np.ndarray:
+        return np.clip(self.profile.infer(np.asarray(x, float)), 0.0, 1.0)
+
+
+def resample(x: np.ndarray, n: int) -> np.ndarray:
+    """A trajectory (T, d) at n evenly spaced points of its own time base (linear interpolation)."""
+    t = np.linspace(0.0, 1.0, len(x))
+    return np.column_stack([np.interp(np.linspace(0.0, 1.0, n), t, x[:, k]) for k in range(x.shape[1])])
+
+
+def window_variance(trajectories: np.ndarray, window: int = PROFILE_WINDOW) -> np.ndarray:
+    """(N demos, T, d) -> (T, d): the variance across the demonstrations at each time, averaged
+    over the ``window`` steps centred on it (clipped at the ends)."""
+    across = trajectories.var(axis=0)
+    h = window // 2
+    return np.array([across[max(0, t - h): t + h + 1].mean(axis=0) for t in range(len(across))])
+
+
+def profile_factors(motions: list[np.ndarray], forces: list[np.ndarray], window: int = PROFILE_WINDOW) -> list[np.ndarray]:
+    """The stiffness profile criterion on demonstrations (``motions`` relative to their ends):
+    γ per step and axis of each demonstration (see the module doc)."""
+    n = int(np.median([len(m) for m in motions]))
+    vm = window_variance(np.array([resample(m, n) for m in motions]), window)
+    vf = window_variance(np.array([resample(f, n) for f in forces]), window)
+    hold_m = 1.0 - vm / np.maximum(vm.max(axis=0), 1e-12)
+    hold_f = 1.0 - vf / np.maximum(vf.max(axis=0), 1e-12)
+    gamma = hold_m / np.maximum(hold_m + hold_f, 1e-12)
+    return [resample(gamma, len(m)) for m in motions]
+
+
+def fit_profile(relative: list[np.ndarray], forces: list[np.ndarray], n_components: int, seed: int) -> CoupledGMR:
+    """The stiffness profile over the motion: GMR of γ on ||ξm - ξm*|| (``relative`` ends at 0)."""
+    return CoupledGMR(n_components, random_state=seed).fit(relative, profile_factors(relative, forces),
+                                                            target=np.zeros(relative[0].shape[1]))
+
+
+METHODS = ("proposed", "stiffness_profile", "constant")
+
+
+def modulation(method: str, action):
+    """The modulation named ``method`` for a learned force-constrained action."""
+    if method == "proposed":
+        return ForceConstraint()
+    if method == "constant":
+        return ConstantStiffness()
+    if method == "stiffness_profile":
+        if action.profile is None:
+            raise ValueError(f"action {action.name!r} has no learned stiffness profile (models/skill is older "
+                             "than the profile method: run `workbench learn` again)")
+        return StiffnessProfile(action.profile)
+    raise ValueError(f"stiffness method {method!r}: expected one of {', '.join(METHODS)}")
