@@ -11,16 +11,17 @@ defaults:
   - override /demo: precision
 
 name: insertion_stiffness
-demos: 8
+demos: 10
 record:
   rates: {state: 50.0, wrench: 250.0}
 precision:
   task: sleeve_insertion
-  full_demos: 8
+  full_demos: 10
   start_xy: 0.01  # mm: the alignment error the pose alignment leaves
   start_xy_wide: 0.01
   start_gap: [0.99, 1.01]  # the pose alignment leaves a precise gap (ξm is relative to the start)
-  start_attitude: 0.5
+  start_attitude: 0.8  # beyond the settings' 0.5: the demonstrated force band must cover their friction
+  lateral_force: 0.05  # N: the teacher lets forces rise further before correcting sideways (paper: within 100 mN)
 learn:
   fcm_components: 3  # the paper's K = 2 leaves a sluggish attractor: 92 DS steps and 21 µm short, K = 3: 68, 10 µm
   coupled_components: 3  # section VII.B.4
