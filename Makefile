@@ -1,7 +1,8 @@
 # `make demo`: set up .venv; record the default experiment and write its report; then seed 000
 # end to end: AMP demonstrations of 13 parts, skill models, BLEU and the closed loop, report; then
 # seed 001: sleeve-cavity demonstrations by Algorithm 1, action learning (SEDS + coupled GMR),
-# execution by Algorithm 2 (Table I), report; and the coil-cylinder demonstrations.
+# execution by Algorithm 2 (Table I), report; the coil-cylinder demonstrations; and the insertion
+# study (compliant insertion under attitudes A-E with three stiffness modulations, Table II).
 # `make test`: set up .venv (with test extras) and run the tests.
 PYTHON ?= python3
 VENV := .venv
@@ -32,6 +33,10 @@ demo: $(STAMP)
 	$(BIN)/workbench record experiment=precision_coil
 	$(BIN)/workbench learn experiment=precision_coil
 	$(BIN)/workbench report experiment=precision_coil
+	$(BIN)/workbench record experiment=insertion_stiffness
+	$(BIN)/workbench learn experiment=insertion_stiffness
+	$(BIN)/workbench evaluate experiment=insertion_stiffness
+	$(BIN)/workbench report experiment=insertion_stiffness
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q

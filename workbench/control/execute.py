@@ -18,7 +18,7 @@ import cv2
 import numpy as np
 
 from ..demo.attention import AttentionLog, Stage
-from ..demo.precision_teacher import (FORCE_SENSOR, TASKS, VIEWS, encoders, end_point, move_by, start_pose,
+from ..demo.precision_teacher import (TASKS, VIEWS, encoders, end_point, move_by, sensor_reading, start_pose,
                                       view_images, wait_for, world_force)
 from ..learn.actions import ATTENTION
 from ..learn.action_models import frames_on, image_state, load_skill
@@ -102,6 +102,7 @@ class SkillExecutor:
 
     def run(self, tick, phase, emit) -> dict:
         log = AttentionLog(emit, lambda: self.cell.time)
+        self.tare = sensor_reading(self.cell)
         ok = True
         try:
             for action in self.actions:  # the FSM: the next node once this action has succeeded
@@ -167,7 +168,7 @@ class SkillExecutor:
         mover = action.controllers[0]
         m = cell.manipulators[mover]
         method = modulation(ev.stiffness_method, action)
-        tare = np.asarray(cell.manipulators[FORCE_SENSOR].sensor.filtered[:3]).copy()
+        tare = self.tare
         start, target, ref, previous = encoders(m) * 1e3, np.asarray(action.target), {}, None  # µm
         for t in range(ev.max_steps):
             xi_m, f = encoders(m) * 1e3 - start, world_force(cell, tare) * 1e3  # µm, mN
@@ -205,14 +206,14 @@ class SkillExecutor:
 
     def _glue_action(self, action, log, tick) -> dict:
         dispenser = self.cell.dispensers[action.controllers[0]]
-        goal = dispenser.volume + action.params["volume"]
-        log.state({"glue": [dispenser.volume]})
+        start = dispenser.volume
+        log.state({"glue": [start]})
         dispenser.on = True
-        while dispenser.volume < goal - 1e-9:
+        while dispenser.volume < start + action.params["volume"] - 1e-9:
             tick()
         dispenser.on = False
         log.state({"glue": [dispenser.volume]})
-        return {"ok": True, "steps": 1, "volume_nl": action.params["volume"]}
+        return {"ok": True, "steps": 1, "volume_nl": dispenser.volume - start}  # as dispensed
 
 
 def assembly_state(cell, part1: str, part2: str) -> dict:

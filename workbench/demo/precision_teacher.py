@@ -46,13 +46,18 @@ VIEWS = ("side", "mid")  # image 1, image 2 of the state
 FORCE_SENSOR = "m3"
 
 
-def world_force(cell, tare) -> np.ndarray:
-    """Force (N) the environment exerts on the moving object, in world axes: minus the contact
-    force the sensor on manipulator 3 reads (tool side on sensor), tared at the stage start."""
+def sensor_reading(cell) -> np.ndarray:
+    """The force the sensor on manipulator 3 reads (tool side on sensor, mN), in world axes."""
     m = cell.manipulators[FORCE_SENSOR]
     orn = p.getLinkState(m.body, m.palm_link, computeForwardKinematics=1, physicsClientId=cell.client)[5]
-    rot = np.array(p.getMatrixFromQuaternion(orn)).reshape(3, 3)
-    return -(rot @ (np.asarray(m.sensor.filtered[:3]) - tare)) * 1e-3
+    return np.array(p.getMatrixFromQuaternion(orn)).reshape(3, 3) @ np.asarray(m.sensor.filtered[:3])
+
+
+def world_force(cell, tare) -> np.ndarray:
+    """Force (N) the environment exerts on the moving object, in world axes: minus the sensor's
+    reading less ``tare`` (its ``sensor_reading`` at the start of the run, nothing touching: the
+    tool's weight, constant in world axes however manipulator 3 turns)."""
+    return -(sensor_reading(cell) - tare) * 1e-3
 
 
 def end_point(part, end: str) -> np.ndarray:
@@ -189,6 +194,7 @@ class PrecisionTeacher:
 
     def run(self, tick, phase, emit) -> dict:
         self.log = AttentionLog(emit, lambda: self.cell.time)
+        self.tare = sensor_reading(self.cell)
         ok = True
         try:
             for stage in self.stages:
@@ -258,7 +264,7 @@ class PrecisionTeacher:
     def _force(self, stage: Stage, tick) -> bool:
         c, cell = self.cfg, self.cell
         mover = stage.controllers[0]
-        tare = np.asarray(cell.manipulators[FORCE_SENSOR].sensor.filtered[:3]).copy()
+        tare = self.tare
         o1, o2 = (cell.parts[n] for n in self.stages[0].objects)
         if stage.name == "compliant insertion":  # down until object 1 sits insert_depth above the plate
             floor = o2.pose()[0][2] - o2.spec.extra["bottom_offset"] + c.insert_depth

@@ -455,7 +455,7 @@ TOPICS: tuple[TopicSpec, ...] = (
               "end, steps"),
     TopicSpec("/demo/state", StateKind(), "every teacher or controller step", "px, deg, m, N, nl",
               "attended state variables (Ip1, Id1, Ip2, Id2, m, f, grip, glue) at step t of a segment; "
-              "executions add the references sent (ref_*)"),
+              "executions add the references sent (ref_*), force actions gamma and sigma_f"),
 )
 
 

@@ -5,7 +5,10 @@ rollout, the coupled force inference with its ±3σ band, the stiffness profile,
 execution under one attitude), the same table over a sweep's jobs, and ``insertion.csv``.
 
 Active only for runs whose evaluation.json has ``insertion`` (`workbench evaluate` with
-``evaluate.attitudes``); every other run gets nothing from here."""
+``evaluate.attitudes``); every other run gets nothing from here but ``skill_action_blocks``, which
+the precision section calls for every force constrained action of a learned skill (its motion and
+coupled force figures: Fig. 10a, b for the compliant insertion, Fig. 11c, d for the needle descent)
+and every glue action (its volume)."""
 
 from __future__ import annotations
 
@@ -167,7 +170,14 @@ def methods_figure(trajs: dict[str, dict], key: str, title: str, ylabels: list[s
     return png(fig)
 
 
-# -- Fig. 10 ---------------------------------------------------------------------------------
+# -- Fig. 10(a, b), Fig. 11(c, d): learning of a force constrained action ------------------------
+# paper figure and panels per action name; other force constrained actions get neutral titles
+FIG_PANELS = {"compliant insertion": ("10", "a", "b"), "needle descent": ("11", "c", "d")}
+PAPER_NOTES = {  # section VII.B.6
+    "needle descent": "paper: ξm* = [0, 0, −190] µm, fz ≈ 50 mN at contact, arising within 15 µm of ξm*"}
+CONTACT_MN = 5.0  # |f| above this counts as contact
+
+
 def ds_rollout(seds, start: np.ndarray, target: np.ndarray) -> np.ndarray:
     """x_{t+1} = x_t + seds.predict(x_t) from ``start`` (µm from the demo start), in the SEDS' frame
     relative to ``target``, until a step is shorter than ROLLOUT_TOL_UM; (n, 3) µm from the start."""
@@ -182,52 +192,96 @@ def ds_rollout(seds, start: np.ndarray, target: np.ndarray) -> np.ndarray:
     return np.array(out) + target
 
 
-def learning_blocks(action, segs: list) -> list[Block]:
-    """Fig. 10(a), (b) and the stiffness profile of one force constrained action."""
+def panels(name: str) -> dict[str, str]:
+    """Titles and figure-file tags of an action's motion (a) and force (b) figures: Fig. 10(a, b) for
+    the compliant insertion, Fig. 11(c, d) for the needle descent, neutral ones otherwise."""
+    if name in FIG_PANELS:
+        n, a, b = FIG_PANELS[name]
+        return {"a": f"Fig. {n}({a})", "b": f"Fig. {n}({b})", "tag_a": f"fig{n}{a}", "tag_b": f"fig{n}{b}",
+                "heading": f"Fig. {n}{a}, {b}"}
+    return {"a": "Motion", "b": "Coupled force", "tag_a": "force_motion", "tag_b": "force_coupled",
+            "heading": "force constrained motion"}
+
+
+def contact_para(action, progress: list[np.ndarray], fs: list[np.ndarray], grid: np.ndarray) -> Para:
+    """One line: the learned target ξm* and where the contact force arises (the coupled GMR's mean
+    |f| and the demonstrations' |f| above CONTACT_MN), with the paper's figures where it has them."""
+    line = f"{action.name}: learned target ξm* = {_vec(np.asarray(action.target, float).tolist())} µm"
+    if action.coupled is not None:
+        mean = np.linalg.norm(action.coupled.predict(grid), axis=1)
+        above = np.flatnonzero(mean > CONTACT_MN)
+        if not len(above):
+            line += f"; no contact learned (the GMR mean |f| stays below {CONTACT_MN:g} mN, max {mean.max():.1f})"
+        else:
+            lo, hi = grid[above.min()], grid[above.max()]
+            span = ("over the whole motion" if len(above) == len(grid) else
+                    f"at ||ξm − ξm*|| below {hi:.0f} µm" if above.min() == 0 else
+                    f"at ||ξm − ξm*|| from {hi:.0f} to {lo:.0f} µm")
+            line += f"; contact: the GMR mean |f| exceeds {CONTACT_MN:g} mN {span} ({mean[0]:.1f} mN at ξm*)"
+    contact = [(p, np.linalg.norm(f, axis=1) > CONTACT_MN) for p, f in zip(progress, fs)]
+    first = [p[np.argmax(c)] for p, c in contact if c.any()]  # each demo's progress at its first contact
+    if first:
+        line += (f", the demonstrations' |f| first at {_f(float(np.mean(first)), 0)} µm "
+                 f"({len(first)} of {len(fs)} demos)")
+    note = PAPER_NOTES.get(action.name)
+    return Para(line + (f" ({note})." if note else "."))
+
+
+def learning_blocks(action, segs: list, stem: str = "insertion", detail: bool = True, level: int = 3) -> list[Block]:
+    """One force constrained action learned from ``segs`` (its demonstrations' segments): a heading,
+    the target/contact line, the motion figure (demonstrations and a DS rollout) and the coupled
+    force figure (GMR mean, ±3σ band), files ``stem``_<tag>_<index>.png (see ``panels``); ``detail``
+    adds the insertion study's descriptions and the stiffness profile."""
     from ..control.stiffness import profile_factors
     from ..learn.action_models import force_trajectories
 
     pairs = [force_trajectories(s) for s in segs]
     xs, fs = [x for x, _ in pairs], [f for _, f in pairs]
     target = np.asarray(action.target, float)
-    name, blocks = action.name, []
+    progress = [np.linalg.norm(x - x[-1], axis=1) for x in xs]  # as fitted: each demo relative to its end
+    grid = np.linspace(0.0, 1.05 * max(p.max() for p in progress), 200)
+    name, fig = action.name, panels(action.name)
+    blocks: list[Block] = [Heading(f"{name}: learning ({fig['heading']})", level),
+                           contact_para(action, progress, fs, grid)]
     if action.seds is not None:
         roll = ds_rollout(action.seds, xs[0][0], target)
         final = np.linalg.norm(roll[-1] - target)
-        blocks += [
-            Heading(f"{name}: learning (Fig. 10a, b)", 3),
-            Para(f"Action {action.index + 1} ({action.action_class}, {', '.join(action.controllers)}), learned from "
-                 f"{_n(len(segs), 'demonstration')} (demos {', '.join(str(s.demo) for s in segs)}). State: the "
-                 f"manipulator's displacement ξm from the insertion's start (µm, frame {{Rm}}); target ξm* = "
-                 f"{_vec(target.tolist())} µm (the mean of the demonstrations' ends), SEDS K = "
-                 f"{action.seds.n_components}, stable: {'yes' if action.seds.is_stable() else 'NO'}. The DS rollout "
-                 f"x_(t+1) = x_t + f(x_t) starts at the first demonstration's start and runs until a step is "
-                 f"shorter than {ROLLOUT_TOL_UM:g} µm (at most {ROLLOUT_STEPS}): {len(roll) - 1} steps (the "
-                 f"demonstrations: {', '.join(str(len(x) - 1) for x in xs)}), ending "
-                 f"{_f(final, 1)} µm from ξm*."),
-            Figure(f"insertion_fig10a_{action.index:02d}.png",
-                   motion_figure(xs, roll, target, f"Fig. 10(a) {name}: demonstrated motion and DS rollout"),
-                   "Fig. 10(a): demonstrated ξm per axis and z against the lateral distance (solid), the DS "
-                   "rollout from the first demonstration's start (dashed), target ξm* magenta")]
-    progress = [np.linalg.norm(x - x[-1], axis=1) for x in xs]  # as fitted: each demo relative to its end
-    grid = np.linspace(0.0, 1.05 * max(p.max() for p in progress), 200)
+        if detail:
+            blocks.append(Para(
+                f"Action {action.index + 1} ({action.action_class}, {', '.join(action.controllers)}), learned from "
+                f"{_n(len(segs), 'demonstration')} (demos {', '.join(str(s.demo) for s in segs)}). State: the "
+                f"manipulator's displacement ξm from the action's start (µm, frame {{Rm}}); target ξm* = "
+                f"{_vec(target.tolist())} µm (the mean of the demonstrations' ends), SEDS K = "
+                f"{action.seds.n_components}, stable: {'yes' if action.seds.is_stable() else 'NO'}. The DS rollout "
+                f"x_(t+1) = x_t + f(x_t) starts at the first demonstration's start and runs until a step is "
+                f"shorter than {ROLLOUT_TOL_UM:g} µm (at most {ROLLOUT_STEPS}): {len(roll) - 1} steps (the "
+                f"demonstrations: {', '.join(str(len(x) - 1) for x in xs)}), ending "
+                f"{_f(final, 1)} µm from ξm*."))
+        blocks.append(Figure(
+            f"{stem}_{fig['tag_a']}_{action.index:02d}.png",
+            motion_figure(xs, roll, target, f"{fig['a']} {name}: demonstrated motion and DS rollout"),
+            f"{fig['a']}: {name}, demonstrated ξm per axis and z against the lateral distance (solid), the DS "
+            f"rollout from the first demonstration's start (dashed, {len(roll) - 1} steps, ending {_f(final, 1)} µm "
+            "from ξm*), target ξm* magenta"))
     if action.coupled is not None:
         mean = action.coupled.predict(grid)
         lower, upper = action.coupled.band(grid, k=BAND_K)
         width = upper - lower
-        blocks += [
-            Para(f"Fig. 10(b): the demonstrations' contact force [fx, fy, fz] (mN) against ||ξm − ξm*|| (each "
-                 f"demonstration relative to its own end, as `workbench learn` fits it), the coupled GMR's mean "
-                 f"(K = {action.coupled.n_components}: the desired force f_r of execution) and its ±3σ band "
-                 f"(eq. 12). At ||ξm − ξm*|| = 0: mean {_vec(mean[0].tolist(), 2)} mN, band width "
-                 f"{_vec(width[0].tolist(), 2)} mN; at {grid[-1]:.0f} µm: mean {_vec(mean[-1].tolist(), 2)} mN, "
-                 f"width {_vec(width[-1].tolist(), 2)} mN."),
-            Figure(f"insertion_fig10b_{action.index:02d}.png",
-                   band_figure(progress, fs, grid, mean, lower, upper,
-                               f"Fig. 10(b) {name}: coupled force inference",
-                               [f"f{a} [mN]" for a in AXES]),
-                   "Fig. 10(b): demonstrated forces (points), GMR mean (blue), ±3σ band (cyan)")]
-    if action.profile is not None:
+        if detail:
+            blocks.append(Para(
+                f"{fig['b']}: the demonstrations' contact force [fx, fy, fz] (mN) against ||ξm − ξm*|| (each "
+                f"demonstration relative to its own end, as `workbench learn` fits it), the coupled GMR's mean "
+                f"(K = {action.coupled.n_components}: the desired force f_r of execution) and its ±3σ band "
+                f"(eq. 12). At ||ξm − ξm*|| = 0: mean {_vec(mean[0].tolist(), 2)} mN, band width "
+                f"{_vec(width[0].tolist(), 2)} mN; at {grid[-1]:.0f} µm: mean {_vec(mean[-1].tolist(), 2)} mN, "
+                f"width {_vec(width[-1].tolist(), 2)} mN."))
+        blocks.append(Figure(
+            f"{stem}_{fig['tag_b']}_{action.index:02d}.png",
+            band_figure(progress, fs, grid, mean, lower, upper, f"{fig['b']} {name}: coupled force inference",
+                        [f"f{a} [mN]" for a in AXES]),
+            f"{fig['b']}: {name}, demonstrated forces against ||ξm − ξm*|| (points), GMR mean (blue), ±3σ band "
+            "(cyan)"))
+    if detail and action.profile is not None:
         gamma = profile_factors([x - x[-1] for x in xs], fs)
         mean = np.clip(action.profile.predict(grid), 0.0, 1.0)
         blocks += [
@@ -236,12 +290,28 @@ def learning_blocks(action, segs: list) -> list[Block]:
                  "varies little relative to the force) against ||ξm − ξm*||, and the GMR of γ "
                  f"(K = {action.profile.n_components}, clipped to [0, 1]) that execution follows; γ at "
                  f"||ξm − ξm*|| = 0: {_vec(mean[0].tolist(), 2)}."),
-            Figure(f"insertion_profile_{action.index:02d}.png",
+            Figure(f"{stem}_profile_{action.index:02d}.png",
                    band_figure(progress, gamma, grid, mean, None, None,
                                f"{name}: learned stiffness profile γ over the motion",
                                [f"γ{a}" for a in AXES]),
                    "Stiffness profile: demonstrations' γ (points) and its GMR (blue)")]
     return blocks
+
+
+def skill_action_blocks(action, segs: list) -> list[Block]:
+    """The precision report's blocks of one learned action other than an image feature guided one:
+    a force constrained action's ``learning_blocks`` (without the study's detail) from its training
+    segments ``segs``, a glue action's dispensed volume; [] for the rest."""
+    if action.action_class == "glue" and "volume" in action.params:
+        return [Para(f"{action.name} (action {action.index + 1}, {', '.join(action.controllers)}): dispenses "
+                     f"{action.params['volume']:.1f} nl of glue (learned: the mean volume its "
+                     f"{_n(len(action.params.get('demos', [])), 'demonstration')} dispensed).")]
+    if action.action_class != FORCE or action.seds is None or action.coupled is None:
+        return []
+    segs = [s for s in segs if s.steps > 1]
+    if not segs:
+        return [Para(f"{action.name}: its demonstrations' segments are not in this run's recordings.")]
+    return learning_blocks(action, segs, stem="precision", detail=False, level=2)
 
 
 def execution_blocks(run_dir: Path, runs: list[dict]) -> list[Block]:

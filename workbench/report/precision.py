@@ -504,6 +504,7 @@ def table1_blocks(ev: dict) -> list[Block]:
     rows = []
     for r in runs:
         acts = "; ".join(f"{a.get('name', a.get('index'))}: {a.get('steps', '-')} steps"
+                         + (f", {a['volume_nl']:.1f} nl" if a.get("volume_nl") is not None else "")
                          + ("" if a.get("ok") else f" ({a.get('error', 'failed')})") for a in r.get("actions", []))
         rows.append([str(r.get("run", "-")), "yes" if r.get("success") else "no", str(r.get("outcome", "-")),
                      acts or "-", _f(r.get("height_mm"), 3), _f(r.get("lateral_um"), 1),
@@ -549,18 +550,22 @@ def precision_blocks(run) -> list[Block]:
     for segs in demos:
         for seg in segs:
             stage.setdefault(seg.index, {})[seg.demo] = seg
+    from .insertion import insertion_blocks, read_insertion_evaluation, skill_action_blocks
+    study = read_insertion_evaluation(run_dir) is not None  # its section draws the force actions (Fig. 10)
     for action in actions:
-        if action.action_class != IMAGE or action.seds is None or action.coupled is None:
-            continue
         segs = [stage.get(action.index, {}).get(d) for d in action.params.get("demos", [])]
         segs = [s for s in segs if s is not None and s.steps > 0]
+        if action.action_class != IMAGE:  # force constrained (Fig. 10a, b, 11c, d) and glue actions
+            blocks += [] if study else skill_action_blocks(action, segs)
+            continue
+        if action.seds is None or action.coupled is None:
+            continue
         if not segs:
             blocks.append(Para(f"{action.name}: its demonstrations' segments are not in this run's recordings."))
             continue
         blocks += fig8_blocks(action, segs, int(run.seed or 0))
     ev = read_precision_evaluation(run_dir)
-    from .insertion import insertion_blocks  # [] unless evaluation.json has an insertion study
-    insertion = insertion_blocks(run)
+    insertion = insertion_blocks(run)  # [] unless evaluation.json has an insertion study
     if ev is not None:
         blocks += fig9_blocks(run_dir, ev, actions, evaluate_settings(run_dir))
         blocks += table1_blocks(ev)
