@@ -326,6 +326,7 @@ class EvaluateConfig:
     # seed 001, force constrained actions: the compliant motion controller (eq. 13)
     stiffness_method: str = "proposed"  # Γ: proposed (eq. 14) | stiffness_profile (Ureche et al. 2015) | constant
     stiffness: float = 10.0  # mN/µm, Λ's diagonal (section VII.B.5)
+    force_floor: float = 2.0  # mN: σ_f's floor in eq. 14, and the least force that counts as contact
     # the insertion study (experiment=insertion_stiffness, Table II): every method of stiffness_methods
     # under every attitude of attitudes, `executions` runs each; no attitudes = the skill's ordinary executions
     attitudes: list[str] = field(default_factory=list)  # settings to run (e.g. [A, B, C, D, E]); [] = no study

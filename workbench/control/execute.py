@@ -174,22 +174,29 @@ class SkillExecutor:
             xi_m, f = encoders(m) * 1e3 - start, world_force(cell, tare) * 1e3  # µm, mN
             x = xi_m - target
             f_now, cov = action.coupled.infer(x, return_cov=True)
-            gamma = method.factor(x, f, f_now, np.sqrt(np.diag(cov)))  # from the force error now
+            gamma = method.factor(x, f, f_now, self._sigma(cov))  # from the force error now
             log.state({"m": (start + xi_m) * 1e-6, "f": f * 1e-3}, gamma=gamma.tolist(), **ref)
             x_next = x + action.seds.predict(x[None])[0]
-            # done when the DS has converged, or the motion has come to rest against its constraint
-            # (the DS step and giving way to the force balance: a needle on the module's top)
-            if np.linalg.norm(x_next - x) < ev.stop_threshold_um or (
-                    previous is not None and np.linalg.norm(xi_m - previous) < ev.stop_threshold_um):
+            # done when the DS has converged, or the motion has come to rest against its constraint: in
+            # contact, the force opposing the DS step (a needle on the module's top; not a needle
+            # lifting off it, which the contact force pushes the DS's way)
+            resting = previous is not None and np.linalg.norm(xi_m - previous) < ev.stop_threshold_um
+            against = np.abs(f).max() >= ev.force_floor and f @ (x_next - x) < 0
+            if np.linalg.norm(x_next - x) < ev.stop_threshold_um or (resting and against):
                 return {"ok": True, "steps": t, "final_um": xi_m.tolist(), "force_mN": f.tolist()}
             previous = xi_m
             f_ref, cov_next = action.coupled.infer(x_next, return_cov=True)
             step = compliant_step(xi_m, x_next + target, f, f_ref, gamma, ev.stiffness) - xi_m
             ref = {"ref_m": ((start + x_next + target) * 1e-6).tolist(), "ref_f": (f_ref * 1e-3).tolist(),
-                   "sigma_f": (np.sqrt(np.diag(cov_next)) * 1e-3).tolist()}
+                   "sigma_f": (self._sigma(cov_next) * 1e-3).tolist()}
             self._move(mover, **dict(zip("xyz", step * 1e-3)))
             self._wait(tick, (mover,))
         return {"ok": False, "steps": ev.max_steps, "error": f"not converged in {ev.max_steps} steps"}
+
+    def _sigma(self, cov) -> np.ndarray:
+        """σ_f of eq. 12 (mN), at least ``evaluate.force_floor``: forces the demonstrations held
+        exactly (zero in free air) would give σ ≈ 0, and eq. 14 would drop the stiffness on noise."""
+        return np.maximum(np.sqrt(np.clip(np.diag(cov), 0.0, None)), self.ev.force_floor)
 
     # -- grip and glue -------------------------------------------------------------------------
     def _grip_action(self, action, log, tick) -> dict:
