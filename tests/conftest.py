@@ -21,6 +21,19 @@ def make_config(*overrides: str, name: str = "config"):
         return compose(name, overrides=list(overrides))
 
 
+def markdown_tables(md: str) -> list[list[list[str]]]:
+    """Every Markdown table of a page as rows of cells (header first, separator left out)."""
+    tables, current = [], []
+    for line in md.splitlines() + [""]:
+        if line.startswith("|"):
+            if not line.startswith("|---"):
+                current.append([c.strip() for c in line.strip("|").split(" | ")])
+        elif current:
+            tables.append(current)
+            current = []
+    return tables
+
+
 @pytest.fixture(scope="session")
 def config():
     return make_config

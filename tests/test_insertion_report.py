@@ -16,7 +16,7 @@ from workbench.report import build_report
 from workbench.report.document import Figure, Table
 from workbench.report.insertion import CSV, TABLE2_COLUMNS, insertion_csv, insertion_sweep_blocks
 
-from .conftest import make_config
+from .conftest import make_config, markdown_tables as _tables
 
 OVERRIDES = ("experiment=insertion_stiffness", "demos=2", "record.rerun=false", "evaluate.attitudes=[B]")
 FIGURES = ("insertion_fig10a_00.png", "insertion_fig10b_00.png", "insertion_profile_00.png",
@@ -48,18 +48,6 @@ def report(insertion_run, tmp_path_factory) -> Path:
 
 def _runs(run_dir: Path) -> list[dict]:
     return json.loads((run_dir / "evaluation.json").read_text())["insertion"]["runs"]
-
-
-def _tables(md: str) -> list[list[list[str]]]:
-    tables, current = [], []
-    for line in md.splitlines() + [""]:
-        if line.startswith("|"):
-            if not line.startswith("|---"):
-                current.append([c.strip() for c in line.strip("|").split(" | ")])
-        elif current:
-            tables.append(current)
-            current = []
-    return tables
 
 
 def test_table2_and_fig10(insertion_run, report):

@@ -22,7 +22,7 @@ from workbench.report.precision import EXEC_COLOR, SIM_COLOR, read_precision_eva
 from workbench.report.precision import sweep_blocks as precision_sweep
 from workbench.report.sweep import sweep_blocks
 
-from .conftest import make_config
+from .conftest import make_config, markdown_tables as _tables
 
 OVERRIDES = ("experiment=precision_align", "demos=2", "precision.full_demos=0", "record.rerun=false",
              "learn.seds_max_iter=100", "evaluate.executions=1", "evaluate.stages=1")
@@ -50,19 +50,6 @@ def report(precision_run, tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("precision_report")
     build_report(precision_run, out, keyframes=0)
     return out
-
-
-def _tables(md: str) -> list[list[list[str]]]:
-    """Every Markdown table of a page as rows of cells (header first, separator left out)."""
-    tables, current = [], []
-    for line in md.splitlines() + [""]:
-        if line.startswith("|"):
-            if not line.startswith("|---"):
-                current.append([c.strip() for c in line.strip("|").split(" | ")])
-        elif current:
-            tables.append(current)
-            current = []
-    return tables
 
 
 def _png_size(data: bytes) -> tuple[int, int]:
