@@ -19,6 +19,8 @@ VERBS = {
                    "execute an AMP script file on a cell and record it (e.g. cell=modular)"),
     "view": ("workbench.apps.view", "file", "open a .rrd (or .mcap) in the Rerun viewer"),
     "recover": ("workbench.apps.recover", "file", "rebuild a valid .mcap/.rrd from a killed recording"),
+    "teleop": ("workbench.apps.teleop", "teleop.replay",
+               "demonstrate at the keyboard console (cell=precision|modular), live in Rerun; or replay keys"),
     "topics": (None, None, "print the topic table"),
 }
 
@@ -52,6 +54,8 @@ def main(argv: list[str] | None = None) -> int:
         args = [f"{positional}='{args[0]}'", *args[1:]]  # quoted: paths may hold Hydra syntax
     if verb == "run-script":  # a recording of one demo whose teacher is the script
         args = ["demo=amp", "demos=1", "name=run_script", *args]
+    if verb == "teleop":  # `replay=FILE` is short for teleop.replay (quoted: paths may hold Hydra syntax)
+        args = [f"teleop.replay='{a.split('=', 1)[1]}'" if a.startswith("replay=") else a for a in args]
     if verb in NAMED_BY_EXPERIMENT:  # `experiment=X` finds the runs of experiment X, as `record` made them
         args = [f"name={a.split('=', 1)[1]}" if a.startswith("experiment=") else a for a in args]
     sys.argv = [f"workbench {verb}", *args]

@@ -339,6 +339,35 @@ class EvaluateConfig:
 
 
 @dataclass
+class TeleopConfig:
+    """`workbench teleop`: a person demonstrates at the keyboard console in stepping mode (each key
+    press is one operation, the cell runs only until it is done); the cell's own settings are in
+    ``conf/teleop/<cell>.yaml``."""
+
+    replay: str = ""  # a recording (.mcap) or key-script file: its keys replace the keyboard
+    live: str = "serve"  # Rerun live view: serve (gRPC + web viewer on localhost) | connect | off
+    connect_url: str = "rerun+http://127.0.0.1:9876/proxy"  # live=connect: a running viewer
+    grpc_port: int = 9876  # live=serve
+    web_port: int = 9090  # live=serve: the web viewer's page
+    steps_mm: list[float] = field(default_factory=lambda: [0.001, 0.01, 0.1, 1.0])  # jog sizes, translations
+    steps_deg: list[float] = field(default_factory=lambda: [0.001, 0.01, 0.1, 1.0])  # jog sizes, rotations
+    step: int = 1  # index of the starting jog size in steps_mm / steps_deg
+    # precision cell: each demonstration starts where a scripted one would (the task's seeded start
+    # pose, precision.start_*: object 1 in view above object 2); false = the cell's home pose
+    start_pose: bool = True
+    settle: float = 0.05  # s the cell runs on after each operation, before the state is read
+    wait: float = 0.25  # s one `wait` operation runs the cell (glue flows, a light settles)
+    speed: float = 50.0  # % of an axis's max speed for a jog
+    force_limit: float = 1.0  # N: a jog stops when any F/T sensor's force changes by more
+    # precision cell: objects 1 and 2 of image feature attention, per manipulator operated
+    objects: dict[str, list[str]] = field(default_factory=dict)
+    # modular cell (teach pendant): labels of the recorded AMP instructions, and ForceControlAxis
+    part: str = "target"  # the /amp/instruction part label
+    force_band: list[float] = field(default_factory=lambda: [0.2, 6.0])  # N, a force-guarded jog
+    light: float = 1.0  # intensity a light switches on to
+
+
+@dataclass
 class Config:
     name: str = "pick_insert"  # experiment name: recordings/<name>/, reports/<name>/
     seed: int = 0
@@ -352,6 +381,7 @@ class Config:
     precision: PrecisionDemoConfig = field(default_factory=PrecisionDemoConfig)
     learn: LearnConfig = field(default_factory=LearnConfig)
     evaluate: EvaluateConfig = field(default_factory=EvaluateConfig)
+    teleop: TeleopConfig = field(default_factory=TeleopConfig)
 
 
 @dataclass

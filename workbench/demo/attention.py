@@ -4,7 +4,7 @@ and every step's attended state variables are recorded (`/demo/attention`, `/dem
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from ..learn.actions import action_class
 
@@ -55,6 +55,11 @@ class AttentionLog:
         self.emit("/demo/state", {"segment": self.segment, "t": self.t,
                                   **{k: [float(x) for x in values[k]] for k in self.stage.attention}, **extra})
         self.t += 1
+
+    def use(self, controllers) -> None:
+        """Set the open segment's controllers (Algorithm 1's a_i): a person's demonstration learns
+        them as it goes; the close message carries the final ones."""
+        self.stage = replace(self.stage, controllers=tuple(controllers))
 
     def close(self) -> None:
         if self.stage is None:

@@ -77,9 +77,10 @@ def segments(recording) -> list[SkillSegment]:
         a, c = attention[index], closed[index]
         steps = sorted(rows.get(index, []), key=lambda r: r["t"])
         states = {v: np.array([r[v] for r in steps], float) for v in a["attention"]} if steps else {}
-        out.append(SkillSegment(demo, index, a.get("name", ""), a["action_class"], tuple(a.get("controllers", [])),
-                                tuple(a["attention"]), dict(a.get("objects", {})), states, float(c["start"]),
-                                float(c["end"]), str(recording.path)))
+        controllers = c.get("controllers", a.get("controllers", []))  # a_i, known when the segment closes
+        out.append(SkillSegment(demo, index, a.get("name", ""), a["action_class"], tuple(controllers),
+                                tuple(a["attention"]), dict(a.get("objects", {})), states, start=float(c["start"]),
+                                end=float(c["end"]), source=str(recording.path)))
     if any(seg.action_class == "image_feature_guided" for seg in out):
         cams = projections(recording, 0.0)  # the microscopes stand still during a demonstration
         for seg in out:

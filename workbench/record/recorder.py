@@ -144,11 +144,13 @@ def stop_between_steps():
 
 
 def record_demo(cfg, demo: int, stem: Path, writer: Writer, progress=None,
-                stop: StopRequest | None = None) -> dict:
-    """Record one demonstration to ``stem``.mcap and ``stem``.rrd; returns its summary."""
+                stop: StopRequest | None = None, teacher=None, live: str = "") -> dict:
+    """Record one demonstration to ``stem``.mcap and ``stem``.rrd; returns its summary.
+    ``teacher``: (cell config, teacher factory) instead of the config's demonstrator; ``live``: a
+    Rerun gRPC URL the .rrd's stream also goes to."""
     seed = int(cfg.seed)
     config_yaml = OmegaConf.to_yaml(cfg, resolve=True)
-    cell_cfg, make_teacher = demonstrator(cfg, demo)
+    cell_cfg, make_teacher = teacher or demonstrator(cfg, demo)
     cell = Cell(cfg.physics, cell_cfg, seed=int(np.random.default_rng([seed, demo]).integers(2**31)))
     try:
         teacher = make_teacher(cell, np.random.default_rng([seed, demo, 1]), stem)
@@ -163,7 +165,7 @@ def record_demo(cfg, demo: int, stem: Path, writer: Writer, progress=None,
         if cfg.record.rerun:
             specs.append(dict(type="rerun", path=str(stem.with_suffix(".rrd")),
                               recording_id=f"{cfg.name}-seed{seed}-demo{demo}", cameras=list(cell.cameras),
-                              sensors=[s.name for s in cell.sensors()]))
+                              sensors=[s.name for s in cell.sensors()], live=live))
         writer.open(specs)
         outcome, result = "success", {}
         try:

@@ -9,7 +9,8 @@ import rerun.blueprint as rrb
 
 from .topics import AMP_MOTION, spec_for
 
-NON_SPATIAL = ("/wrench/**", "/joint_states/**", "/io/**", "/events/**", "/log/**", "/amp/**", "/demo/**")
+NON_SPATIAL = ("/wrench/**", "/joint_states/**", "/io/**", "/events/**", "/log/**", "/amp/**", "/demo/**",
+               "/teleop/**")
 AMP_TOPIC = "/amp/instruction"
 DEMO_STATE = "/demo/state"
 
@@ -27,17 +28,19 @@ def blueprint(cameras: list[str], sensors: list[str], amp: bool = False, demo: b
     if demo:  # seed 001: the attended state variables and the segment index
         plots.append(rrb.TimeSeriesView(name="state", origin="/demo", axis_x=whole))
     logs = rrb.TextLogView(name="events", origin="/", contents=["/events", "/log", AMP_TOPIC, "/demo/attention",
-                                                                "/demo/segment"])
+                                                                "/demo/segment", "/teleop/input"])
     right = rrb.Vertical(*([rrb.Horizontal(*views)] if views else []), *plots, logs)
     return rrb.Blueprint(rrb.Horizontal(scene, right, column_shares=[3, 2]), collapse_panels=True)
 
 
 class RerunSink:
-    def __init__(self, path, recording_id: str, cameras: list[str], sensors: list[str]):
+    def __init__(self, path, recording_id: str, cameras: list[str], sensors: list[str], live: str = ""):
+        """``live``: a Rerun gRPC URL (a viewer, or `workbench teleop`'s server) that gets the stream too."""
         self.path = str(path)
         self.rec = rr.RecordingStream("assembly-workbench", recording_id=recording_id)
         self.cameras, self.sensors = list(cameras), list(sensors)
-        self.rec.save(self.path, default_blueprint=blueprint(self.cameras, self.sensors))
+        sinks = [rr.FileSink(self.path)] + ([rr.GrpcSink(live)] if live else [])
+        self.rec.set_sinks(*sinks, default_blueprint=blueprint(self.cameras, self.sensors))
         self.rec.log("/", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
         self._seen: set[str] = set()
         self._closed = False

@@ -324,6 +324,23 @@ class StateKind(JsonKind):
                 rec.log(f"{_entity(topic)}/{key}", rr.Scalars([float(v) for v in value]))
 
 
+class TeleopInputKind(JsonKind):
+    """payload: one key the operator pressed (workbench.teleop.keys): index (in the demonstration),
+    key (Textual's name), command; the first (``start``) also has the selection it started with."""
+
+    def __init__(self):
+        props = {"index": {"type": "integer"}, "key": {"type": "string"}, "command": {"type": "string"},
+                 "selection": {"type": "object"}}
+        super().__init__("workbench.TeleopInput", {"type": "object", "properties": props,
+                                                   "required": ["index", "key", "command"]})
+
+    def rows(self, payload):
+        return {"index": float(payload["index"])}
+
+    def to_rerun(self, rec, topic, payload, first):
+        rec.log(_entity(topic), rr.TextLog(f"#{payload['index']} {payload['key']}: {payload['command']}", level="INFO"))
+
+
 class LogKind(Kind):
     """payload: {level: DEBUG|INFO|WARNING|ERROR|FATAL, message, name}."""
 
@@ -456,6 +473,8 @@ TOPICS: tuple[TopicSpec, ...] = (
     TopicSpec("/demo/state", StateKind(), "every teacher or controller step", "px, deg, m, N, nl",
               "attended state variables (Ip1, Id1, Ip2, Id2, m, f, grip, glue) at step t of a segment; "
               "executions add the references sent (ref_*), force actions gamma and sigma_f"),
+    TopicSpec("/teleop/input", TeleopInputKind(), "every key press", "-",
+              "`workbench teleop`: the operator's keys: index, key, command (the first, start, with the selection)"),
 )
 
 

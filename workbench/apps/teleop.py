@@ -1,0 +1,111 @@
+"""`workbench teleop cell=precision|modular`: demonstrate at the keyboard console, live in Rerun;
+`workbench teleop replay=<recording.mcap | keys.txt>`: feed recorded keys back, headless."""
+
+from __future__ import annotations
+
+import signal
+import sys
+import threading
+from pathlib import Path
+
+import hydra
+from hydra.core.hydra_config import HydraConfig
+from omegaconf import OmegaConf
+
+from ..config import Config, register
+from . import CONF_DIR
+
+register()
+
+
+def _summary(run: dict, out: Path) -> None:
+    print(f"{len(run['demos'])} demonstrations in {out}")
+    for d in run["demos"]:
+        print(f"  {d['outcome']:11s} {d['mcap']}")
+    if run["demos"]:
+        print(f"learn: workbench learn run={out}    view: workbench view {run['demos'][-1]['rrd']}")
+
+
+def replay(cfg, out: Path) -> dict:
+    """The keys of a recording (on its recorded config, as demo number it had) or of a key script."""
+    from ..teleop.live import LiveView
+    from ..teleop.session import TeleopSession, cell_kind, replay_source
+
+    source = replay_source(cfg.teleop.replay, cell_kind(cfg))
+    if source["config"] is not None:  # the recording's own settings, so the same keys do the same
+        job = OmegaConf.merge(OmegaConf.structured(Config), OmegaConf.create(source["config"]))
+        job.teleop.replay, job.teleop.live = cfg.teleop.replay, cfg.teleop.live
+        (out / ".hydra").mkdir(parents=True, exist_ok=True)
+        (out / ".hydra" / "config.yaml").write_text(OmegaConf.to_yaml(job))
+        cfg = job
+    live = LiveView(cfg.teleop) if cfg.teleop.live == "connect" else None  # a replay runs headless
+    with TeleopSession(cfg, out, first_demo=source["demo"], selection=source["selection"],
+                       live=live.url if live else "") as session:
+        for key in source["keys"]:
+            session.put(key)
+        session.put(None)
+        run = session.run()
+    status = session.last_demo_status
+    if status:
+        print("final state: " + "; ".join(f"{m} " + " ".join(f"{a}={v:.4f}" for a, v in axes.items())
+                                          for m, axes in status["axes"].items()))
+    return run
+
+
+def console(cfg, out: Path) -> dict:
+    from ..teleop.console import TeleopConsole
+    from ..teleop.live import LiveView
+    from ..teleop.session import TeleopSession
+
+    live = LiveView(cfg.teleop)
+    print(live.describe(), flush=True)
+    failure: list[BaseException] = []
+    with TeleopSession(cfg, out, live=live.url) as session:
+        app = TeleopConsole(session, live.describe())
+        _run_console(app, session, failure)
+    live.close()
+    if failure:
+        raise failure[0]
+    return session.run_info
+
+
+def _run_console(app, session, failure: list) -> None:
+    """The console in this thread, the session in another; however the console ends (quit, Ctrl-C,
+    a crash), the session then gets the end of its input, so the demonstration under way is kept."""
+
+    def work():
+        try:
+            session.run()
+        except BaseException as exc:  # noqa: BLE001 - shown after the console closes
+            failure.append(exc)
+        finally:
+            app.call_from_thread(app.exit) if app.is_running else None
+
+    worker = threading.Thread(target=work, name="workbench-teleop")
+    previous = signal.signal(signal.SIGTERM, _terminate)
+    worker.start()
+    try:
+        app.run()
+    finally:
+        session.put(None)
+        worker.join()
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _terminate(signum, frame):
+    raise KeyboardInterrupt(f"signal {signum}")
+
+
+@hydra.main(config_path=CONF_DIR, config_name="teleop", version_base="1.3")
+def main(cfg) -> None:
+    out = Path(HydraConfig.get().runtime.output_dir)
+    try:
+        run = replay(cfg, out) if cfg.teleop.replay else console(cfg, out)
+    except KeyboardInterrupt:
+        print(f"\ninterrupted: the files in {out} are finalized up to the interrupt", file=sys.stderr)
+        raise SystemExit(130)
+    _summary(run, out)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,154 @@
+"""The keyboard console of `workbench teleop` (Textual): what the operator needs to see at all times
+(axes, wrench, IO, attention or skill label, segments, the demonstration) and the keys. Every key
+of ``keys.KEYS`` goes to the session, which runs it in its own thread; the console only shows the
+session's status, refreshed ten times a second."""
+
+from __future__ import annotations
+
+from textual.app import App, ComposeResult
+from textual.binding import Binding
+from textual.containers import Horizontal, Vertical
+from textual.screen import ModalScreen
+from textual.widgets import Header, Static
+
+from ..learn.actions import action_class
+from .keys import ATTENTION, KEYS, PRECISION, help_rows
+
+REFRESH_S = 0.1
+
+
+class HelpScreen(ModalScreen):
+    BINDINGS = [Binding("escape,question_mark,q", "app.pop_screen", "close")]
+
+    def __init__(self, kind: str):
+        super().__init__()
+        self.kind = kind
+
+    def compose(self) -> ComposeResult:
+        rows = "\n".join(f"  {key:>10s}  {text}" for key, text in help_rows(self.kind))
+        yield Static(f"[b]workbench teleop: keys ({self.kind} cell)[/b]\n\n{rows}\n\n  escape or ? closes this help",
+                     id="help")
+
+
+class TeleopConsole(App):
+    TITLE = "workbench teleop"
+    CSS = """
+    #panels { height: 1fr; }
+    .panel { border: round $accent; padding: 0 1; }
+    #axes { width: 1fr; }
+    #side { width: 1fr; }
+    #demo { height: auto; border: round $success; padding: 0 1; }
+    #message { height: auto; color: $warning; padding: 0 1; }
+    #keys { height: auto; color: $text-muted; padding: 0 1; }
+    #help { padding: 1 2; background: $panel; }
+    """
+    BINDINGS = [Binding("ctrl+c", "quit_session", "quit", priority=True)]
+
+    def __init__(self, session, live: str = ""):
+        super().__init__()
+        self.session, self.live = session, live
+        self.sub_title = f"{session.kind} cell"
+
+    def compose(self) -> ComposeResult:
+        yield Header()
+        with Horizontal(id="panels"):
+            yield Static(id="axes", classes="panel")
+            with Vertical(id="side"):
+                yield Static(id="wrench", classes="panel")
+                yield Static(id="io", classes="panel")
+                yield Static(id="attention", classes="panel")
+        yield Static(id="demo")
+        yield Static(id="message")
+        yield Static(self._key_strip(), id="keys")
+
+    def on_mount(self) -> None:
+        self.refresh_status()
+        self.set_interval(REFRESH_S, self.refresh_status)
+
+    # -- keys -------------------------------------------------------------------------------------
+    def on_key(self, event) -> None:
+        if isinstance(self.screen, HelpScreen):
+            return
+        if event.key == "question_mark":
+            self.push_screen(HelpScreen(self.session.kind))
+        elif event.key in self.session.keys:
+            self.session.put(event.key)
+        else:
+            return
+        event.stop()
+
+    def action_quit_session(self) -> None:
+        self.session.put("q")
+
+    def _key_strip(self) -> str:
+        keys = [k for k in KEYS if self.session.kind in k.cells and not k.key.isdigit()]
+        strip = "  ".join(f"[b]{k.shown}[/b] {k.command.replace('_', ' ')}" for k in keys)
+        return strip + ("  [b]1-8[/b] attention" if self.session.kind == PRECISION else "")
+
+    # -- status -----------------------------------------------------------------------------------
+    def refresh_status(self) -> None:
+        s = self.session.status()
+        if not s:
+            return
+        sel = s["selection"]
+        self.query_one("#axes", Static).update(self._axes(s, sel))
+        self.query_one("#wrench", Static).update(self._wrench(s))
+        self.query_one("#io", Static).update(self._io(s, sel))
+        self.query_one("#attention", Static).update(self._attention(s, sel))
+        self.query_one("#demo", Static).update(self._demo(s))
+        self.query_one("#message", Static).update(s.get("message") or "")
+
+    @staticmethod
+    def _axes(s, sel) -> str:
+        lines = [f"[b]axes[/b]  step {s['step']}"]
+        if "axes" not in s:
+            return "\n".join(lines + ["", "(no demonstration: press n)"] +
+                             [f"  {sel['manipulator']}.{sel['axis']} selected"])
+        for name, axes in s["axes"].items():
+            mark = "▶" if name == sel["manipulator"] else " "
+            cells = "  ".join(f"[reverse]{a} {v:9.4f}[/reverse]" if name == sel["manipulator"] and a == sel["axis"]
+                              else f"{a} {v:9.4f}" for a, v in axes.items())
+            lines.append(f"{mark} {name:10s} {cells}")
+        return "\n".join(lines)
+
+    @staticmethod
+    def _wrench(s) -> str:
+        lines = ["[b]force (N, since the start)[/b]"]
+        for name, f in s.get("wrench", {}).items():
+            lines.append(f"  {name}: " + "  ".join(f"{k} {v:+.4f}" for k, v in zip("xyz", f)))
+        return "\n".join(lines if len(lines) > 1 else lines + ["  -"])
+
+    @staticmethod
+    def _io(s, sel) -> str:
+        lines = ["[b]IO[/b]  (o switches the selected one)"]
+        for name, state in s.get("io", {}).items():
+            lines.append(f"{'▶' if name == sel['io'] else ' '} {name}: {state}")
+        if "io" not in s:
+            lines.append(f"▶ {sel['io']}")
+        return "\n".join(lines)
+
+    @staticmethod
+    def _attention(s, sel) -> str:
+        if s["kind"] != PRECISION:
+            return (f"[b]labels[/b]\n  skill: {sel['skill'] or '-'} (k / j)\n  part: {s.get('part', '-')}\n"
+                    f"  instructions: {s.get('instructions', 0)}")
+        chosen = set(sel["attention"])
+        flags = "  ".join(f"{i + 1}:{'[reverse]' + v + '[/reverse]' if v in chosen else v}" for i, v in enumerate(ATTENTION))
+        try:
+            cls = action_class(chosen) if chosen else "none"
+        except ValueError:
+            cls = "[red]invalid[/red]"
+        seg = s.get("segment")
+        open_text = (f"segment {seg['index']} {seg['name']} ({seg['action_class']}), {seg['steps']} steps, "
+                     f"controllers {','.join(seg['controllers']) or '-'}") if seg else "no segment open"
+        pending = seg is not None and tuple(seg["attention"]) != tuple(sel["attention"])
+        return (f"[b]selective attention[/b] (Algorithm 1)\n  {flags}\n  class: {cls}"
+                f"{'  (opens a new segment at the next operation)' if pending else ''}\n"
+                f"  {open_text}\n  segments: {s.get('segments', 0)}")
+
+    def _demo(self, s) -> str:
+        state = f"[b]recording demonstration {s['demo']}[/b]" if s["recording"] else \
+            f"idle: press n to start demonstration {s['demo']}"
+        saved = len(s["saved"])
+        return (f"{state}   operations {s.get('operations', 0)}   saved {saved}   run {s['run_dir']}\n"
+                f"{self.live}")

@@ -1,0 +1,237 @@
+"""A teleoperation session: the operator's keys, one at a time, start, drive and end demonstrations,
+each recorded by the same recorder as a scripted one (``record_demo``), plus the keys on
+``/teleop/input``. The keys come from a queue: the console puts what is typed, a replay what a
+recording or key script holds. The cell runs only inside an operation, so the same keys on the
+same config and seed give the same demonstration, however fast they come.
+
+The run directory is a recorded run like `workbench record`'s: ``demo_NNN.mcap/.rrd``,
+``run.json`` (written after every demonstration) and, on the modular cell, ``scripts/demo_NNN.amp``.
+A discarded demonstration's files move to ``discarded/`` and its number is used again.
+"""
+
+from __future__ import annotations
+
+import json
+import queue
+import shutil
+import threading
+from pathlib import Path
+
+from ..demo.scripted import DemoFailed
+from ..record.reader import Recording
+from ..record.recorder import record_demo
+from ..record.writer import Writer
+from .keys import MODULAR, PRECISION, keymap, read_key_script
+from .operator import Layout, Selection
+
+END = None  # the end of the input: the console closed, or a replay ran out
+INPUT = "/teleop/input"
+
+
+class Discarded(DemoFailed):
+    pass
+
+
+def cell_kind(cfg) -> str:
+    return PRECISION if cfg.demo.name == "precision" else MODULAR
+
+
+class TeleopTeacher:
+    """The teacher ``record_demo`` runs: the operator, through the session's keys."""
+
+    capture = None  # set by the recorder: renders and records the on-demand cameras
+
+    def __init__(self, session: "TeleopSession", cell, rng, stem: Path):
+        self.session, self.cell, self.stem = session, cell, stem
+        cfg = session.cfg
+        if session.kind == PRECISION and cfg.teleop.start_pose:  # as a scripted demonstration of the task starts
+            from ..demo.precision_teacher import TASKS, start_pose
+
+            start_pose(cell, cfg.precision, TASKS[cfg.precision.task][0], rng, wide=False)
+
+    def run(self, tick, phase, emit) -> dict:
+        s = self.session
+        operator = s.operator_for(self.cell, tick, emit, self.stem)
+        operator.capture = self.capture
+        emit(INPUT, {"index": 0, "key": "n", "command": "start", "selection": s.selection.as_dict()})
+        phase("teleop")
+        s.operator = operator
+        s.publish("demonstration started")
+        try:
+            outcome = self._operate(operator, emit)
+        finally:
+            s.last_demo_status = operator.status()
+            summary = operator.finish()
+            s.operator = None
+        return {"inserted": True, "finished_by": outcome, **summary}
+
+    def _operate(self, operator, emit) -> str:
+        s, index = self.session, 0
+        while True:
+            key = s.next_key()
+            try:
+                command = s.command(key)
+                index += 1
+                emit(INPUT, {"index": index, "key": key or "", "command": command})
+                if command == "finish":
+                    return "operator"
+                if command == "discard":
+                    raise Discarded("discarded by the operator")
+                if command == "quit":
+                    raise KeyboardInterrupt("the operator quit")
+                if command == "help" or s.selection.select(command, s.layout, s.steps):
+                    message = ""
+                elif command == "start":
+                    message = "a demonstration is under way: finish (enter) or discard (delete) it first"
+                else:
+                    message = operator.operate(command)
+                if message:
+                    emit("/log", {"level": "WARNING", "message": message, "name": "workbench.teleop"})
+                s.publish(message)
+            finally:
+                s.processed()
+
+
+class TeleopSession:
+    def __init__(self, cfg, out_dir: Path, first_demo: int = 0, selection: Selection | None = None,
+                 live: str = ""):
+        self.cfg, self.out_dir, self.live = cfg, Path(out_dir), live
+        self.kind = cell_kind(cfg)
+        self.layout = Layout.of(self.kind, cfg.cell)
+        self.steps = min(len(cfg.teleop.steps_mm), len(cfg.teleop.steps_deg))
+        self.selection = (selection or Selection(step=cfg.teleop.step)).fit(self.layout, self.steps)
+        self.keys = keymap(self.kind)
+        self.inputs: queue.Queue = queue.Queue()
+        self.demo, self.operator = first_demo, None
+        self.last_demo_status: dict = {}  # the operator's status as the last demonstration ended
+        self.run_info = {"experiment": cfg.name, "seed": int(cfg.seed), "teleop": self.kind, "demos": []}
+        self._lock, self._status = threading.Lock(), {}
+        self.publish("press n to start a demonstration")
+
+    # -- input ------------------------------------------------------------------------------------
+    def put(self, key: str | None) -> None:
+        self.inputs.put(key)
+
+    def next_key(self) -> str | None:
+        return self.inputs.get()
+
+    def processed(self) -> None:
+        self.inputs.task_done()
+
+    def command(self, key: str | None) -> str:
+        return "quit" if key is END else self.keys[key].command
+
+    # -- status (the console reads it from another thread) ---------------------------------------
+    def publish(self, message: str = "") -> None:
+        status = {"kind": self.kind, "demo": self.demo, "recording": self.operator is not None,
+                  "run_dir": str(self.out_dir), "selection": self.selection.as_dict(), "message": message,
+                  "saved": [d for d in self.run_info["demos"]], "step": self.step_text()}
+        if self.operator is not None:
+            status |= self.operator.status()
+        with self._lock:
+            self._status = status
+
+    def status(self) -> dict:
+        with self._lock:
+            return dict(self._status)
+
+    def step_text(self) -> str:
+        revolute = self.selection.revolute(self.layout)
+        steps = self.cfg.teleop.steps_deg if revolute else self.cfg.teleop.steps_mm
+        value = steps[self.selection.step]
+        return f"{value:g} deg" if revolute else (f"{value * 1e3:g} µm" if value < 1 else f"{value:g} mm")
+
+    # -- demonstrations ---------------------------------------------------------------------------
+    def operator_for(self, cell, tick, emit, stem: Path):
+        if self.kind == PRECISION:
+            from .precision import PrecisionOperator
+
+            return PrecisionOperator(cell, self.cfg, self.layout, self.selection, tick, emit)
+        from .pendant import PendantOperator
+
+        return PendantOperator(cell, self.cfg, self.layout, self.selection, tick, emit,
+                               stem.parent / "scripts" / f"{stem.name}.amp")
+
+    def __enter__(self) -> "TeleopSession":
+        """Start the writer process (before a console takes over the terminal's file descriptors)."""
+        self.out_dir.mkdir(parents=True, exist_ok=True)
+        self.writer = Writer(self.cfg.record.queue_size)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.writer.shutdown()
+
+    def run(self) -> dict:
+        """Take keys until quit or the end of the input; returns the run summary (run.json)."""
+        while True:
+            key = self.next_key()
+            command = self.command(key)
+            if command == "start":
+                self.processed()
+                if not self._record(self.writer):
+                    break
+                continue
+            self.processed()
+            if command == "quit":
+                break
+            if command != "help" and not self.selection.select(command, self.layout, self.steps):
+                self.publish("press n to start a demonstration first")
+                continue
+            self.publish()
+        self.publish("session ended")
+        return self.run_info
+
+    def _record(self, writer) -> bool:
+        """One demonstration; False once the operator quit (or the input ended) during it."""
+        stem = self.out_dir / f"demo_{self.demo:03d}"
+        teacher = (self.cfg.cell, lambda cell, rng, stem: TeleopTeacher(self, cell, rng, stem))
+        try:
+            summary = record_demo(self.cfg, self.demo, stem, writer, teacher=teacher, live=self.live)
+        except BaseException as exc:  # quit, Ctrl-C, a crash: the files are complete up to here
+            interrupted = isinstance(exc, KeyboardInterrupt)
+            self._save({"demo": self.demo, "outcome": "interrupted" if interrupted else "error",
+                        "mcap": str(stem.with_suffix(".mcap")), "rrd": str(stem.with_suffix(".rrd"))}, interrupted=True)
+            if not interrupted:
+                raise
+            return False
+        if summary["outcome"] == "failed":  # discarded
+            self._discard(stem)
+            self.publish(f"demonstration {self.demo} discarded")
+        else:
+            self._save(summary)
+            self.publish(f"demonstration {self.demo - 1} saved: {summary['mcap']}")
+        return True
+
+    def _save(self, summary: dict, interrupted: bool = False) -> None:
+        self.run_info["demos"].append(summary)
+        if interrupted:
+            self.run_info["interrupted"] = True
+        (self.out_dir / "run.json").write_text(json.dumps(self.run_info, indent=2))
+        self.demo += 1
+
+    def _discard(self, stem: Path) -> None:
+        bin_dir = self.out_dir / "discarded"
+        bin_dir.mkdir(exist_ok=True)
+        n = sum(1 for _ in bin_dir.glob(f"{stem.name}_*.mcap"))
+        for path in [stem.with_suffix(".mcap"), stem.with_suffix(".rrd"), stem.parent / "scripts" / f"{stem.name}.amp"]:
+            if path.exists():
+                shutil.move(str(path), bin_dir / f"{stem.name}_{n}{path.suffix}")
+
+
+def replay_source(path, kind: str) -> dict:
+    """The keys to feed back: a recording's ``/teleop/input`` (with the selection it started with,
+    its demo number and its recorded config) or a key script's."""
+    path = Path(path)
+    if path.suffix != ".mcap":
+        return {"keys": read_key_script(path, kind), "selection": None, "demo": 0, "config": None}
+    with Recording.open(path) as rec:
+        if INPUT not in rec.topics:
+            from ..errors import RecordingError
+
+            raise RecordingError(f"{path}: no {INPUT} messages; expected a recording of `workbench teleop`")
+        messages = [m.payload for m in rec.messages(INPUT)]
+        demo = next(int(e["demo"]) for e in rec.events() if e.get("event") == "demo_start")
+        config = rec.attachment("config.yaml").decode()
+    start = messages[0]
+    keys = ["n"] + [m["key"] for m in messages[1:] if m["key"]]
+    return {"keys": keys, "selection": Selection(**start["selection"]), "demo": demo, "config": config}
