@@ -3,9 +3,11 @@
 
 from __future__ import annotations
 
+import os
 import signal
 import sys
 import threading
+from contextlib import contextmanager
 from pathlib import Path
 
 import hydra
@@ -35,9 +37,9 @@ def replay(cfg, out: Path) -> dict:
     if source["config"] is not None:  # the recording's own settings, so the same keys do the same
         job = OmegaConf.merge(OmegaConf.structured(Config), OmegaConf.create(source["config"]))
         job.teleop.replay, job.teleop.live = cfg.teleop.replay, cfg.teleop.live
-        (out / ".hydra").mkdir(parents=True, exist_ok=True)
-        (out / ".hydra" / "config.yaml").write_text(OmegaConf.to_yaml(job))
         cfg = job
+    (out / ".hydra").mkdir(parents=True, exist_ok=True)  # the run's config, as `workbench learn` reads it
+    (out / ".hydra" / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
     live = LiveView(cfg.teleop) if cfg.teleop.live == "connect" else None  # a replay runs headless
     with TeleopSession(cfg, out, first_demo=source["demo"], selection=source["selection"],
                        live=live.url if live else "") as session:
@@ -60,8 +62,8 @@ def console(cfg, out: Path) -> dict:
     live = LiveView(cfg.teleop)
     print(live.describe(), flush=True)
     failure: list[BaseException] = []
-    with TeleopSession(cfg, out, live=live.url) as session:
-        app = TeleopConsole(session, live.describe())
+    with TeleopSession(cfg, out, live=live.url) as session, _stdout_to(out / "console.log"):
+        app = TeleopConsole(session, live.describe())  # it draws on stderr
         _run_console(app, session, failure)
     live.close()
     if failure:
@@ -82,7 +84,7 @@ def _run_console(app, session, failure: list) -> None:
             app.call_from_thread(app.exit) if app.is_running else None
 
     worker = threading.Thread(target=work, name="workbench-teleop")
-    previous = signal.signal(signal.SIGTERM, _terminate)
+    previous = signal.signal(signal.SIGTERM, lambda *_: session.put(None))  # ends as a quit does
     worker.start()
     try:
         app.run()
@@ -92,8 +94,21 @@ def _run_console(app, session, failure: list) -> None:
         signal.signal(signal.SIGTERM, previous)
 
 
-def _terminate(signum, frame):
-    raise KeyboardInterrupt(f"signal {signum}")
+@contextmanager
+def _stdout_to(path: Path):
+    """The process's stdout (file descriptor 1: PyBullet's C warnings) into a file, so nothing
+    writes over the console."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    with open(path, "ab") as log:
+        os.dup2(log.fileno(), 1)
+        try:
+            yield
+        finally:
+            sys.stdout.flush()
+            os.dup2(saved, 1)
+            os.close(saved)
+
 
 
 @hydra.main(config_path=CONF_DIR, config_name="teleop", version_base="1.3")

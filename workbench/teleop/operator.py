@@ -163,8 +163,9 @@ class Operator:
         self.start_force, self.tripped = self.force(), False
 
     def halt(self) -> None:
-        """Every axis holds where it is now (not where its reference had got to), and the cell settles."""
-        for m in self.cell.manipulators.values():
+        """The manipulators under way hold where they are now (not where their references had got
+        to), and the cell settles."""
+        for m in [m for m in self.cell.manipulators.values() if not all(s.done for s in m.servos)]:
             q, _ = m.joint_positions()
             for i, servo in enumerate(m.servos):
                 servo.move_to(q[i])

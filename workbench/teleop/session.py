@@ -51,6 +51,7 @@ class TeleopTeacher:
 
     def run(self, tick, phase, emit) -> dict:
         s = self.session
+        s.selection.attention, s.selection.skill = [], ""  # each demonstration sets them from its start
         operator = s.operator_for(self.cell, tick, emit, self.stem)
         operator.capture = self.capture
         emit(INPUT, {"index": 0, "key": "n", "command": "start", "selection": s.selection.as_dict()})
@@ -69,16 +70,18 @@ class TeleopTeacher:
         s, index = self.session, 0
         while True:
             key = s.next_key()
+            command = s.command(key)
+            index += 1
+            emit(INPUT, {"index": index, "key": key or "", "command": command})
+            # an ending key counts as processed once the demonstration is saved (TeleopSession._record)
+            s.ending = command in ("finish", "discard", "quit")
+            if command == "finish":
+                return "operator"
+            if command == "discard":
+                raise Discarded("discarded by the operator")
+            if command == "quit":
+                raise KeyboardInterrupt("the operator quit")
             try:
-                command = s.command(key)
-                index += 1
-                emit(INPUT, {"index": index, "key": key or "", "command": command})
-                if command == "finish":
-                    return "operator"
-                if command == "discard":
-                    raise Discarded("discarded by the operator")
-                if command == "quit":
-                    raise KeyboardInterrupt("the operator quit")
                 if command == "help" or s.selection.select(command, s.layout, s.steps):
                     message = ""
                 elif command == "start":
@@ -104,6 +107,7 @@ class TeleopSession:
         self.inputs: queue.Queue = queue.Queue()
         self.demo, self.operator = first_demo, None
         self.last_demo_status: dict = {}  # the operator's status as the last demonstration ended
+        self.ending = False  # the key that ends the demonstration under way is not yet processed
         self.run_info = {"experiment": cfg.name, "seed": int(cfg.seed), "teleop": self.kind, "demos": []}
         self._lock, self._status = threading.Lock(), {}
         self.publish("press n to start a demonstration")
@@ -191,6 +195,8 @@ class TeleopSession:
             interrupted = isinstance(exc, KeyboardInterrupt)
             self._save({"demo": self.demo, "outcome": "interrupted" if interrupted else "error",
                         "mcap": str(stem.with_suffix(".mcap")), "rrd": str(stem.with_suffix(".rrd"))}, interrupted=True)
+            self.publish(f"demonstration {self.demo - 1} kept as interrupted")
+            self._ended()
             if not interrupted:
                 raise
             return False
@@ -200,7 +206,13 @@ class TeleopSession:
         else:
             self._save(summary)
             self.publish(f"demonstration {self.demo - 1} saved: {summary['mcap']}")
+        self._ended()
         return True
+
+    def _ended(self) -> None:
+        if self.ending:
+            self.ending = False
+            self.processed()
 
     def _save(self, summary: dict, interrupted: bool = False) -> None:
         self.run_info["demos"].append(summary)
