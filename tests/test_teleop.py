@@ -25,7 +25,7 @@ from workbench.amp.segment import segments as amp_segments
 from workbench.apps.teleop import replay
 from workbench.learn.segments import segments as skill_segments
 from workbench.record.reader import Recording
-from workbench.teleop.console import TeleopConsole
+from workbench.teleop.console import REFRESH_S, TeleopConsole
 from workbench.teleop.keys import KeyScriptError, parse_keys
 from workbench.teleop.live import LiveView
 from workbench.teleop.session import TeleopSession
@@ -36,6 +36,7 @@ from .conftest import VENV_BIN, make_config
 # jog down; grip attention, the gripper opens; then a jog with no attention (refused), finish, quit
 DEMO_KEYS = ["n", "1", "2", "3", "4", "right", "0", "5", "6", "down", "down", "left", "0", "7", "g", "0", "right",
              "enter", "q"]
+HELP_AT = 8  # the help screen is opened and closed after this key
 
 
 def teleop_config(tmp_path, *overrides):
@@ -83,6 +84,13 @@ def console_demo(tmp_path_factory):
                 app.refresh_status()
                 await pilot.pause()
                 shown[f"{i}:{key}"] = "\n".join(text(w) for w in ("#axes", "#attention", "#demo", "#message"))
+                if i == HELP_AT:
+                    await pilot.press("question_mark")
+                    await pilot.pause(REFRESH_S * 3)  # the panels refresh behind it
+                    shown["help"] = str(app.screen.query_one("#help").render())
+                    await pilot.press("escape")
+                    await pilot.pause()
+                    shown["after help"] = type(app.screen).__name__
             await asyncio.to_thread(worker.join, 60)
 
     try:
@@ -102,6 +110,8 @@ def test_console_shows_attention_segments_positions_and_refusals(console_demo):
     assert "segment 1 compliant insertion (force_constrained)" in shown["11:left"]
     assert "set the selective attention first" in shown["16:right"]
     assert "idle: press n to start demonstration 1" in shown["17:enter"]
+    assert "→  jog the axis one step in +" in shown["help"] and "ImageProcessing" not in shown["help"]
+    assert "1  selective attention on Ip1" in shown["help"] and shown["after help"] == "Screen"
 
 
 def test_console_demonstration_is_recorded_as_algorithm_1_segments(console_demo):
@@ -285,8 +295,9 @@ def test_console_in_a_real_terminal_keeps_the_demonstration_when_stopped(tmp_pat
     terminal = Terminal(fd)
     try:
         terminal.wait_for(b"press n", 120)
+        time.sleep(1.0)  # the console's input thread reads the terminal in raw mode by now
         os.write(fd, b"n")
-        deadline = time.time() + 60
+        deadline = time.time() + 120
         while not (run_dir / "demo_000.mcap").exists():
             assert time.time() < deadline, "the demonstration did not start"
             time.sleep(0.2)

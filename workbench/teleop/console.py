@@ -5,6 +5,7 @@ session's status, refreshed ten times a second."""
 
 from __future__ import annotations
 
+from rich.markup import escape
 from textual.app import App, ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
@@ -17,6 +18,11 @@ from .keys import ATTENTION, KEYS, PRECISION, help_rows
 REFRESH_S = 0.1
 
 
+def _literal(text: str) -> str:
+    """Text shown as it is in Rich markup (a lone ``[`` too, which ``escape`` leaves)."""
+    return text.replace("[", "\\[")
+
+
 class HelpScreen(ModalScreen):
     BINDINGS = [Binding("escape,question_mark,q", "app.pop_screen", "close")]
 
@@ -25,7 +31,7 @@ class HelpScreen(ModalScreen):
         self.kind = kind
 
     def compose(self) -> ComposeResult:
-        rows = "\n".join(f"  {key:>10s}  {text}" for key, text in help_rows(self.kind))
+        rows = "\n".join(f"  {_literal(key):>10s}  {escape(text)}" for key, text in help_rows(self.kind))
         yield Static(f"[b]workbench teleop: keys ({self.kind} cell)[/b]\n\n{rows}\n\n  escape or ? closes this help",
                      id="help")
 
@@ -69,8 +75,9 @@ class TeleopConsole(App):
     def on_key(self, event) -> None:
         if isinstance(self.screen, HelpScreen):
             return
-        if event.key == "question_mark":
-            self.push_screen(HelpScreen(self.session.kind))
+        event.prevent_default()
+        if event.key == "question_mark":  # once this key is handled: the help's own `?` would close it at once
+            self.call_later(self.push_screen, HelpScreen(self.session.kind))
         elif event.key in self.session.keys:
             self.session.put(event.key)
         else:
@@ -82,7 +89,7 @@ class TeleopConsole(App):
 
     def _key_strip(self) -> str:
         keys = [k for k in KEYS if self.session.kind in k.cells and not k.key.isdigit()]
-        strip = "  ".join(f"[b]{k.shown}[/b] {k.command.replace('_', ' ')}" for k in keys)
+        strip = "  ".join(f"[b]{_literal(k.shown)}[/b] {k.command.replace('_', ' ')}" for k in keys)
         return strip + ("  [b]1-8[/b] attention" if self.session.kind == PRECISION else "")
 
     # -- status -----------------------------------------------------------------------------------
@@ -90,13 +97,13 @@ class TeleopConsole(App):
         s = self.session.status()
         if not s:
             return
-        sel = s["selection"]
-        self.query_one("#axes", Static).update(self._axes(s, sel))
-        self.query_one("#wrench", Static).update(self._wrench(s))
-        self.query_one("#io", Static).update(self._io(s, sel))
-        self.query_one("#attention", Static).update(self._attention(s, sel))
-        self.query_one("#demo", Static).update(self._demo(s))
-        self.query_one("#message", Static).update(s.get("message") or "")
+        sel, main = s["selection"], self.screen_stack[0]  # the panels, also while the help is open
+        main.query_one("#axes", Static).update(self._axes(s, sel))
+        main.query_one("#wrench", Static).update(self._wrench(s))
+        main.query_one("#io", Static).update(self._io(s, sel))
+        main.query_one("#attention", Static).update(self._attention(s, sel))
+        main.query_one("#demo", Static).update(self._demo(s))
+        main.query_one("#message", Static).update(escape(s.get("message") or ""))
 
     @staticmethod
     def _axes(s, sel) -> str:
