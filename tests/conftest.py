@@ -1,8 +1,11 @@
-"""Shared fixtures: composed configs and one real recorded run (2 demos) per test session."""
+"""Shared fixtures: composed configs, one real recorded run (2 demos) per test session, and the slow
+real runs of the end-to-end tests, made in the background (``background_run``)."""
 
 from __future__ import annotations
 
 import json
+import subprocess
+import threading
 from pathlib import Path
 
 import pytest
@@ -48,3 +51,119 @@ def recorded_run(tmp_path_factory) -> Path:
     record_run(make_config("demos=2", "seed=0"), out)
     assert json.loads((out / "run.json").read_text())["demos"]
     return out
+
+
+_CHILDREN: set[subprocess.Popen] = set()  # workbench commands running now
+
+
+def workbench(*args: str, cwd: Path, timeout: float = 900) -> str:
+    """``workbench ARGS`` run in ``cwd``; asserts it exits 0 (showing the end of its output); its stdout."""
+    with subprocess.Popen([str(VENV_BIN / "workbench"), *args], cwd=cwd, stdout=subprocess.PIPE,
+                          stderr=subprocess.PIPE, text=True) as proc:
+        _CHILDREN.add(proc)
+        try:
+            out, err = proc.communicate(timeout=timeout)
+        except BaseException:
+            proc.kill()
+            raise
+        finally:
+            _CHILDREN.discard(proc)
+    assert proc.returncode == 0, f"workbench {' '.join(args)} exited {proc.returncode}\n{out[-2000:]}\n{err[-3000:]}"
+    return out
+
+
+@pytest.fixture(scope="session")
+def cli_recorded_run(tmp_path_factory) -> tuple[Path, str]:
+    """The default experiment's first demonstration, seed 0, recorded by `workbench record demos=1`:
+    the run directory and what the command printed."""
+    out = tmp_path_factory.mktemp("cli_run")
+    return out, workbench("record", "demos=1", f"hydra.run.dir={out}", cwd=out)
+
+
+def record_learn_evaluate(work: Path, *overrides: str) -> Path:
+    """A seed 001 run made as a user makes it: `workbench record OVERRIDES` into ``work``, then
+    `workbench learn` and `workbench evaluate` on it (the run's recorded settings apply)."""
+    workbench("record", *overrides, f"hydra.run.dir={work}", cwd=work)
+    workbench("learn", f"run={work}", cwd=work)
+    workbench("evaluate", f"run={work}", cwd=work)
+    return work
+
+
+class BackgroundRun:
+    """A slow real run that tests of one module share, made by ``make(work_dir)`` with `workbench`
+    commands (subprocesses: they run on another core than the tests). When the session starts, a
+    worker thread starts making the runs its tests need, the one needed last first; a test that needs
+    a run nobody has started makes it itself, else it waits for it. Tests that need a run go after
+    the others (``pytest_collection_modifyitems``), so the runs are made while those others run."""
+
+    runs: list[BackgroundRun] = []
+
+    def __init__(self, make):
+        self.make, self.name, self.module = make, make.__name__, make.__module__
+        self.work: Path | None = None
+        self._claim, self._done = threading.Lock(), threading.Event()
+        self._value, self._error = None, None
+
+    def needed_by(self, item) -> bool:
+        module = getattr(item, "module", None)
+        return module is not None and module.__name__ == self.module and self.name in item.fixturenames
+
+    def claim(self) -> bool:
+        """True once: for whoever makes the run (or cancels it)."""
+        return self._claim.acquire(blocking=False)
+
+    def make_now(self) -> None:
+        try:
+            self._value = self.make(self.work)
+        except BaseException as exc:  # raised again in every test that needs the run
+            self._error = exc
+        finally:
+            self._done.set()
+
+    def get(self):
+        if self.claim():
+            self.make_now()
+        self._done.wait()
+        if self._error is not None:
+            raise self._error
+        return self._value
+
+
+def background_run(make):
+    """``@background_run def name(work: Path): ...``: a module fixture ``name``, the value ``make``
+    returns for a fresh directory, made in the background (see ``BackgroundRun``)."""
+    run = BackgroundRun(make)
+    BackgroundRun.runs.append(run)
+    return pytest.fixture(scope="module", name=run.name)(lambda: run.get())
+
+
+def pytest_collection_modifyitems(items):
+    """The tests that need a background run last, each group in its order."""
+    items.sort(key=lambda item: any(run.needed_by(item) for run in BackgroundRun.runs))
+
+
+@pytest.fixture(scope="session", autouse=True)
+def background_runs(request, tmp_path_factory):
+    """Start the background runs the session's tests need."""
+    first_need = {}
+    for i, item in enumerate(request.session.items):
+        for run in BackgroundRun.runs:
+            if run.needed_by(item):
+                first_need.setdefault(run, i)
+    runs = sorted(first_need, key=first_need.get)
+    for run in runs:
+        run.work = tmp_path_factory.mktemp(run.name)
+
+    def worker():
+        for run in reversed(runs):
+            if run.claim():
+                run.make_now()
+
+    thread = threading.Thread(target=worker, name="background runs", daemon=True)
+    thread.start()
+    yield
+    for run in runs:  # the session is over: none is started any more, the one being made is stopped
+        run.claim()
+    for proc in list(_CHILDREN):
+        proc.terminate()
+    thread.join()

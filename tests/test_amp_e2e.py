@@ -13,22 +13,28 @@ from workbench.amp import parse_file
 from workbench.amp.segment import run_segments
 from workbench.record import Recording
 
-ROOT = Path(__file__).resolve().parents[1]
-WORKBENCH = str(ROOT / ".venv" / "bin" / "workbench")
+from .conftest import ROOT, VENV_BIN, background_run, workbench
+
+WORKBENCH = str(VENV_BIN / "workbench")
 
 
-def _run(*args: str, cwd: Path) -> subprocess.CompletedProcess:
-    out = subprocess.run([WORKBENCH, *args], cwd=cwd, capture_output=True, text=True, timeout=900)
-    assert out.returncode == 0, out.stderr[-3000:]
-    return out
+@background_run
+def amp_work(work: Path) -> Path:
+    """Parts 9 and 10 (grasp, insert1: the shortest scripts), seed 3, recorded (MCAP only) into
+    rec/, then learned, evaluated (with one closed-loop run of part 10, the box: the cheaper of the
+    two to simulate) and reported into reports/."""
+    workbench("record", "experiment=amp_hmm", "demos=2", "amp.order=[part09,part10]", "seed=3", "record.rerun=false",
+              "out_dir=rec", cwd=work)
+    (run,) = list((work / "rec" / "amp_hmm").iterdir())
+    workbench("learn", f"run={run}", cwd=work)
+    workbench("evaluate", f"run={run}", "evaluate.closed_loop_part=part10", "evaluate.closed_loop_seeds=1", cwd=work)
+    workbench("report", f"run={run}", "out_dir=reports", cwd=work)
+    return work
 
 
 @pytest.fixture(scope="module")
-def amp_run(tmp_path_factory) -> Path:
-    """Parts 9 and 10 (grasp, insert1: the shortest scripts), seed 3."""
-    work = tmp_path_factory.mktemp("amp")
-    _run("record", "experiment=amp_hmm", "demos=2", "amp.order=[part09,part10]", "seed=3", "out_dir=rec", cwd=work)
-    (run,) = list((work / "rec" / "amp_hmm").iterdir())
+def amp_run(amp_work) -> Path:
+    (run,) = list((amp_work / "rec" / "amp_hmm").iterdir())
     return run
 
 
@@ -51,34 +57,36 @@ def test_demonstrations_are_recorded_with_their_scripts(amp_run):
         assert {"/amp/instruction", "/camera/tray/image", "/camera/cam_upper/image", "/wrench/mam"} <= set(rec.topics)
 
 
-def test_learn_evaluate_report(amp_run, tmp_path):
-    _run("learn", f"run={amp_run}", cwd=tmp_path)
+def test_learn_evaluate_report(amp_work, amp_run):
     for skill in ("grasp", "insert1"):
         for method in ("hmm", "gmr", "lwr"):
             assert json.loads((amp_run / "models" / skill / f"{method}.json").read_text())["format"]
-    _run("evaluate", f"run={amp_run}", "evaluate.closed_loop_part=part09", "evaluate.closed_loop_seeds=1", cwd=tmp_path)
     evaluation = json.loads((amp_run / "evaluation.json").read_text())
     table = evaluation["bleu"]["table"]
     assert set(table) == {"grasp", "insert1"} and all(set(row) == {"hmm", "viterbi", "gmr", "lwr"}
                                                      for row in table.values())
     assert all(0.0 <= v <= 1.0 for row in table.values() for v in row.values())
     loop = evaluation["closed_loop"]
-    assert loop["part"] == "part09" and len(loop["runs"]) == 1
+    assert loop["part"] == "part10" and len(loop["runs"]) == 1
     run = loop["runs"][0]
     with Recording.open(run["mcap"]) as rec:  # the closed-loop run is a recording like any other
         executed = [m.payload["motion"] for m in rec.messages("/amp/instruction")]
     bound = parse_file(loop["script"])
     assert executed == bound.motions[: len(executed)]
     assert run["success"] == (run["outcome"] == "success")
-    _run("report", f"run={amp_run}", "out_dir=reports", cwd=tmp_path)
-    page = (tmp_path / "reports" / "amp_hmm" / "index.md").read_text()
+    page = (amp_work / "reports" / "amp_hmm" / "index.md").read_text()
     for text in ("BLEU", "Leave one part out", "Closed loop", "sacrebleu"):
         assert text.lower() in page.lower(), text
 
 
-def test_run_script_executes_a_script_file(tmp_path):
-    _run("run-script", str(ROOT / "examples" / "modular_peg.amp"), "cell=modular", "out_dir=rec", cwd=tmp_path)
-    (run,) = list((tmp_path / "rec" / "run_script").iterdir())
+@background_run
+def script_work(work: Path) -> Path:
+    workbench("run-script", str(ROOT / "examples" / "modular_peg.amp"), "cell=modular", "out_dir=rec", cwd=work)
+    return work
+
+
+def test_run_script_executes_a_script_file(script_work):
+    (run,) = list((script_work / "rec" / "run_script").iterdir())
     (demo,) = json.loads((run / "run.json").read_text())["demos"]
     assert demo["outcome"] == "success" and demo["completed"], demo
     with Recording.open(demo["mcap"]) as rec:
@@ -96,12 +104,22 @@ def test_a_malformed_script_is_refused_before_anything_runs(tmp_path):
     assert f"{bad}:3:4: expected device: one of" in out.stderr
 
 
-def test_a_sweep_over_seeds_and_states_aggregates_into_one_table(tmp_path):
-    _run("record", "--multirun", "experiment=amp_hmm", "demos=1", "amp.order=[part09]", "seed=0,1",
-         "learn.n_states=0,3", "out_dir=rec", cwd=tmp_path)
-    (sweep,) = list((tmp_path / "rec" / "amp_hmm").iterdir())
-    _run("learn", f"run={sweep}", cwd=tmp_path)
-    _run("evaluate", f"run={sweep}", "evaluate.closed_loop_seeds=0", cwd=tmp_path)
+@background_run
+def sweep_work(work: Path) -> Path:
+    """`record --multirun` over seeds 0, 1 and learn.n_states 0, 3 (one demo of part 10 each: the
+    box, a third of part 9's simulation time; MCAP only) into rec/, then learn, evaluate (no closed
+    loop) and report over the sweep (no keyframes) into reports/."""
+    workbench("record", "--multirun", "experiment=amp_hmm", "demos=1", "amp.order=[part10]", "seed=0,1",
+              "learn.n_states=0,3", "record.rerun=false", "out_dir=rec", cwd=work)
+    (sweep,) = list((work / "rec" / "amp_hmm").iterdir())
+    workbench("learn", f"run={sweep}", cwd=work)
+    workbench("evaluate", f"run={sweep}", "evaluate.closed_loop_seeds=0", cwd=work)
+    workbench("report", f"run={sweep}", "out_dir=reports", "keyframes=0", cwd=work)
+    return work
+
+
+def test_a_sweep_over_seeds_and_states_aggregates_into_one_table(sweep_work):
+    (sweep,) = list((sweep_work / "rec" / "amp_hmm").iterdir())
     for job in sorted(p for p in sweep.iterdir() if (p / "run.json").is_file()):
         grasp = json.loads((job / "models" / "skills.json").read_text())["skills"]["grasp"]
         recorded = (job / ".hydra" / "overrides.yaml").read_text()
@@ -117,8 +135,7 @@ def test_a_sweep_over_seeds_and_states_aggregates_into_one_table(tmp_path):
             return [{k: v for k, v in m.payload.items() if k != "source"} for m in rec.messages("/amp/instruction")]
 
     assert executed(0, 0) == executed(0, 3) != executed(1, 0)
-    _run("report", f"run={sweep}", "out_dir=reports", cwd=tmp_path)
-    page = (tmp_path / "reports" / "amp_hmm" / sweep.name / "index.md").read_text()
+    page = (sweep_work / "reports" / "amp_hmm" / sweep.name / "index.md").read_text()
     table = page[page.index("BLEU over seeds"):]
     for setting in ("`learn.n_states=0`", "`learn.n_states=3`"):
         row = next(line for line in table.splitlines() if line.startswith(f"| {setting} | grasp |"))

@@ -31,11 +31,10 @@ def test_bad_values_name_the_key_and_what_was_expected(tmp_path):
     assert out.returncode != 0 and "nowhere" in out.stderr and "gantry" in out.stderr
 
 
-def test_record_prints_where_the_files_are(tmp_path):
-    out = _run("record", "demos=1", f"hydra.run.dir={tmp_path}")
-    assert out.returncode == 0, out.stderr[-2000:]
-    assert f"rerun {tmp_path}/demo_000.rrd" in out.stdout and "demo_000.mcap" in out.stdout
-    assert (tmp_path / ".hydra" / "config.yaml").exists()
+def test_record_prints_where_the_files_are(cli_recorded_run):
+    run_dir, stdout = cli_recorded_run  # the command exited 0
+    assert f"rerun {run_dir}/demo_000.rrd" in stdout and "demo_000.mcap" in stdout
+    assert (run_dir / ".hydra" / "config.yaml").exists()
 
 
 def test_view_and_recover_name_a_missing_file(tmp_path):

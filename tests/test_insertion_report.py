@@ -16,27 +16,17 @@ from workbench.report import build_report
 from workbench.report.document import Figure, Table
 from workbench.report.insertion import CSV, TABLE2_COLUMNS, insertion_csv, insertion_sweep_blocks
 
-from .conftest import make_config, markdown_tables as _tables
+from .conftest import background_run, markdown_tables as _tables, record_learn_evaluate
 
 OVERRIDES = ("experiment=insertion_stiffness", "demos=2", "record.rerun=false", "evaluate.attitudes=[B]")
 FIGURES = ("insertion_fig10a_00.png", "insertion_fig10b_00.png", "insertion_profile_00.png",
            "insertion_fig10c.png", "insertion_fig10d.png", "insertion_fig10e.png")
 
 
-@pytest.fixture(scope="module")
-def insertion_run(tmp_path_factory) -> Path:
-    """Recorded, learned and evaluated for real, as `workbench record / learn / evaluate` do."""
-    from workbench.apps.evaluate import evaluate_insertion
-    from workbench.learn.precision import learn_skill
-    from workbench.record.recorder import record_run
-
-    out = tmp_path_factory.mktemp("insertion_run")
-    job = make_config(*OVERRIDES)
-    assert list(job.evaluate.attitudes) == ["B"]
-    record_run(job, out)
-    learn_skill(out, job)
-    evaluate_insertion(out, job)
-    return out
+@background_run
+def insertion_run(work: Path) -> Path:
+    """Recorded, learned and evaluated for real by `workbench record / learn / evaluate`."""
+    return record_learn_evaluate(work, *OVERRIDES)
 
 
 @pytest.fixture(scope="module")
@@ -46,8 +36,12 @@ def report(insertion_run, tmp_path_factory) -> Path:
     return out
 
 
+def _evaluation(run_dir: Path) -> dict:
+    return json.loads((run_dir / "evaluation.json").read_text())
+
+
 def _runs(run_dir: Path) -> list[dict]:
-    return json.loads((run_dir / "evaluation.json").read_text())["insertion"]["runs"]
+    return _evaluation(run_dir)["insertion"]["runs"]
 
 
 def test_table2_and_fig10(insertion_run, report):
@@ -55,6 +49,7 @@ def test_table2_and_fig10(insertion_run, report):
     md = (report / "index.md").read_text()
     assert "Table II" in page and "Fig. 10" in page
     assert "No precision evaluation.json" not in md
+    assert _evaluation(insertion_run)["settings"]["attitudes"] == ["B"]
     runs = _runs(insertion_run)
     table = next(t for t in _tables(md) if t[0] == TABLE2_COLUMNS)
     methods = {r["method"] for r in runs}

@@ -4,34 +4,28 @@ segmented from the recordings, learned (SEDS + coupled GMR per stage) and execut
 from __future__ import annotations
 
 import json
-import subprocess
 from pathlib import Path
 
 import numpy as np
-import pytest
 
 from workbench.learn.action_models import load_skill
 from workbench.learn.segments import by_stage, run_segments
 
-from .conftest import VENV_BIN
+from .conftest import background_run, workbench
 
 SKILL_CLASSES = ["image_feature_guided", "force_constrained", "grip", "force_constrained", "glue",
                  "image_feature_guided", "force_constrained", "glue", "force_constrained"]
 
 
-def _workbench(*args: str, cwd: Path) -> str:
-    done = subprocess.run([str(VENV_BIN / "workbench"), *args], cwd=cwd, capture_output=True, text=True,
-                          timeout=900)
-    assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-3000:]
-    return done.stdout
-
-
-@pytest.fixture(scope="module")
-def run(tmp_path_factory) -> Path:
-    """One full sleeve-cavity demonstration and three pose alignments, seed 0."""
-    out = tmp_path_factory.mktemp("precision")
-    _workbench("record", "experiment=precision_align", "demos=4", "precision.full_demos=1", "out_dir=rec", cwd=out)
-    (run_dir,) = (out / "rec" / "precision_align").iterdir()
+@background_run
+def run(work: Path) -> Path:
+    """One full sleeve-cavity demonstration and three pose alignments, seed 0, recorded (MCAP only);
+    the skill learned from them and its pose alignment executed once."""
+    workbench("record", "experiment=precision_align", "demos=4", "precision.full_demos=1", "record.rerun=false",
+              "out_dir=rec", cwd=work)
+    (run_dir,) = (work / "rec" / "precision_align").iterdir()
+    workbench("learn", f"run={run_dir}", cwd=run_dir)
+    workbench("evaluate", f"run={run_dir}", "evaluate.executions=1", "evaluate.stages=1", cwd=run_dir)
     return run_dir
 
 
@@ -51,14 +45,12 @@ def test_segmentation_of_the_recordings_yields_the_skill(run):
 
 
 def test_learn_and_execute_the_pose_alignment(run):
-    _workbench("learn", f"run={run}", cwd=run)
     actions = load_skill(run / "models" / "skill")
     assert [a.action_class for a in actions] == SKILL_CLASSES
     align = actions[0]
     assert align.seds.is_stable() and len(align.target) == 3 and len(align.params["demos"]) == 4
     phi0 = align.coupled.predict(np.array([0.0]))[0]
     assert np.all(np.abs(phi0 - 90.0) < 1.5)  # aligned objects are parallel
-    _workbench("evaluate", f"run={run}", "evaluate.executions=1", "evaluate.stages=1", cwd=run)
     ev = json.loads((run / "evaluation.json").read_text())
     (execution,) = ev["executions"]
     (action,) = execution["actions"]

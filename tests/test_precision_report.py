@@ -22,7 +22,7 @@ from workbench.report.precision import EXEC_COLOR, SIM_COLOR, read_precision_eva
 from workbench.report.precision import sweep_blocks as precision_sweep
 from workbench.report.sweep import sweep_blocks
 
-from .conftest import make_config, markdown_tables as _tables
+from .conftest import background_run, markdown_tables as _tables, record_learn_evaluate
 
 OVERRIDES = ("experiment=precision_align", "demos=2", "precision.full_demos=0", "record.rerun=false",
              "learn.seds_max_iter=100", "evaluate.executions=1", "evaluate.stages=1")
@@ -30,19 +30,10 @@ NUMBER = r"-?\d+\.\d+"
 TARGET = (255, 0, 255)  # matplotlib's magenta: the target ξ* marker
 
 
-@pytest.fixture(scope="module")
-def precision_run(tmp_path_factory) -> Path:
-    """Recorded, learned and evaluated for real (about 20 s)."""
-    from workbench.eval.precision import evaluate_skill, write
-    from workbench.learn.precision import learn_skill
-    from workbench.record.recorder import record_run
-
-    out = tmp_path_factory.mktemp("precision_run")
-    job = make_config(*OVERRIDES)
-    record_run(job, out)
-    learn_skill(out, job)
-    write(out, evaluate_skill(out, job))
-    return out
+@background_run
+def precision_run(work: Path) -> Path:
+    """Recorded, learned and evaluated for real by `workbench record / learn / evaluate` (about 30 s)."""
+    return record_learn_evaluate(work, *OVERRIDES)
 
 
 @pytest.fixture(scope="module")

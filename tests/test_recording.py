@@ -131,9 +131,8 @@ def _payload_hash(path) -> str:
     return h.hexdigest()
 
 
-def test_same_seed_same_payloads_other_seed_differs(recorded_run, tmp_path):
-    again = tmp_path / "again"
-    record_run(make_config("demos=1", "seed=0"), again)
+def test_same_seed_same_payloads_other_seed_differs(recorded_run, cli_recorded_run, tmp_path):
+    again, _ = cli_recorded_run  # seed 0 recorded again, by the command line
     assert _payload_hash(again / "demo_000.mcap") == _payload_hash(_demos(recorded_run)[0])
     other = tmp_path / "other"
     record_run(make_config("demos=1", "seed=1"), other)
