@@ -23,6 +23,7 @@ import rerun as rr
 from workbench.amp import parse_file
 from workbench.amp.segment import segments as amp_segments
 from workbench.apps.teleop import replay
+from workbench.errors import ConfigError
 from workbench.learn.segments import segments as skill_segments
 from workbench.record.reader import Recording
 from workbench.teleop.console import REFRESH_S, TeleopConsole
@@ -375,3 +376,13 @@ def test_live_view_serves_the_web_viewer_and_streams_each_demonstration(tmp_path
     for column in ("/teleop/input:TextLog:text", "/demo/state/m:Scalars:scalars", "/wrench/m3/force:Scalars:scalars"):
         assert column in live.columns, column
     assert live["step"].max() == recorded["step"].max()  # the whole demonstration went live
+
+
+def test_live_view_names_a_port_in_use(tmp_path):
+    with socket.socket() as taken:
+        taken.bind(("0.0.0.0", 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        cfg = teleop_config(tmp_path, "teleop.live=serve", f"teleop.grpc_port={port}")
+        with pytest.raises(ConfigError, match=rf"teleop.grpc_port: port {port} is in use \(a Rerun viewer\?"):
+            LiveView(cfg.teleop)
