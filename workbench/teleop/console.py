@@ -156,6 +156,5 @@ class TeleopConsole(App):
     def _demo(self, s) -> str:
         state = f"[b]recording demonstration {s['demo']}[/b]" if s["recording"] else \
             f"idle: press n to start demonstration {s['demo']}"
-        saved = len(s["saved"])
-        return (f"{state}   operations {s.get('operations', 0)}   saved {saved}   run {s['run_dir']}\n"
+        return (f"{state}   operations {s.get('operations', 0)}   saved {s['saved']}   run {s['run_dir']}\n"
                 f"{self.live}")

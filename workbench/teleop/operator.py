@@ -85,6 +85,10 @@ class Selection:
     def revolute(self, layout: Layout) -> bool:
         return layout.revolute[self.manipulator][layout.axes[self.manipulator].index(self.axis)]
 
+    def step_size(self, layout: Layout, teleop) -> float:
+        """The jog step of the selected axis: deg for one that turns, else mm."""
+        return float((teleop.steps_deg if self.revolute(layout) else teleop.steps_mm)[self.step])
+
     def select(self, command: str, layout: Layout, steps: int) -> bool:
         """Apply a selection command; False if ``command`` is not one."""
         names = list(layout.axes)
@@ -127,8 +131,7 @@ class Operator:
 
     # -- the jog --------------------------------------------------------------------------------
     def step_size(self) -> float:
-        steps = self.cfg.steps_deg if self.sel.revolute(self.layout) else self.cfg.steps_mm
-        return float(steps[self.sel.step])
+        return self.sel.step_size(self.layout, self.cfg)
 
     def unit(self) -> str:
         return "deg" if self.sel.revolute(self.layout) else "mm"

@@ -129,7 +129,7 @@ class TeleopSession:
     def publish(self, message: str = "") -> None:
         status = {"kind": self.kind, "demo": self.demo, "recording": self.operator is not None,
                   "run_dir": str(self.out_dir), "selection": self.selection.as_dict(), "message": message,
-                  "saved": [d for d in self.run_info["demos"]], "step": self.step_text()}
+                  "saved": len(self.run_info["demos"]), "step": self.step_text()}
         if self.operator is not None:
             status |= self.operator.status()
         with self._lock:
@@ -140,10 +140,10 @@ class TeleopSession:
             return dict(self._status)
 
     def step_text(self) -> str:
-        revolute = self.selection.revolute(self.layout)
-        steps = self.cfg.teleop.steps_deg if revolute else self.cfg.teleop.steps_mm
-        value = steps[self.selection.step]
-        return f"{value:g} deg" if revolute else (f"{value * 1e3:g} µm" if value < 1 else f"{value:g} mm")
+        value = self.selection.step_size(self.layout, self.cfg.teleop)
+        if self.selection.revolute(self.layout):
+            return f"{value:g} deg"
+        return f"{value * 1e3:g} µm" if value < 1 else f"{value:g} mm"
 
     # -- demonstrations ---------------------------------------------------------------------------
     def operator_for(self, cell, tick, emit, stem: Path):
