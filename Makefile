@@ -3,13 +3,14 @@
 # seed 001: sleeve-cavity demonstrations by Algorithm 1, action learning (SEDS + coupled GMR),
 # execution by Algorithm 2 (Table I), report; the coil-cylinder demonstrations; and the insertion
 # study (compliant insertion under attitudes A-E with three stiffness modulations, Table II).
-# `make test`: set up .venv (with test extras) and run the tests.
+# `make test`: set up .venv (with test extras), check the layers' imports (lint-imports) and run every test.
+# `make test-fast`: the same without the slow end-to-end runs (pytest -m "not slow"): the unit tests.
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test bench venv clean
+.PHONY: demo test test-fast bench venv clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -39,7 +40,12 @@ demo: $(STAMP)
 	$(BIN)/workbench report experiment=insertion_stiffness
 
 test: $(STAMP)
+	$(BIN)/lint-imports
 	$(BIN)/python -m pytest -q
+
+test-fast: $(STAMP)
+	$(BIN)/lint-imports
+	$(BIN)/python -m pytest -q -m "not slow"
 
 bench: $(STAMP)
 	$(BIN)/python bench/record_throughput.py

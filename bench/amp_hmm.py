@@ -5,7 +5,7 @@ Stages and what each is compared with, measured in the same run:
             ``--baseline`` demos: the bare loop (teacher, executor, physics and camera rendering,
             nothing recorded, a) against ``record_run`` of the same demos (b), sim s per wall s, b / a;
   learn     ``fit_skills`` (HMM, GMR, LWR per skill), against the HMM fits alone;
-  evaluate  BLEU table and leave-one-part-out (``workbench.eval.amp.evaluate``), and
+  evaluate  BLEU table and leave-one-part-out (``workbench.experiments.amp_hmm.evaluation.evaluate``), and
             ``--closed-loop`` closed-loop runs (recorded), s per run;
   report    ``build_report`` on the run (markdown + HTML, figures).
 
@@ -41,11 +41,11 @@ def main() -> None:
     ap.add_argument("overrides", nargs="*", help="Hydra overrides of conf/config.yaml")
     args = ap.parse_args()
 
-    from workbench.amp.closed_loop import run_closed_loop
-    from workbench.amp.segment import run_segments
-    from workbench.eval.amp import evaluate
-    from workbench.learn.skills import demonstrations, describe, fit_skills, make_models, save_models
-    from workbench.record.recorder import record_run
+    from workbench.experiment import record as record_run
+    from workbench.experiments.amp_hmm.closed_loop import run_closed_loop
+    from workbench.experiments.amp_hmm.evaluation import evaluate
+    from workbench.experiments.amp_hmm.segment import run_segments
+    from workbench.experiments.amp_hmm.skills import demonstrations, describe, fit_skills, make_models, save_models
     from workbench.report import build_report
 
     base = ["experiment=amp_hmm", f"seed={args.seed}", *args.overrides]

@@ -27,9 +27,9 @@ CONF_DIR = str(Path(__file__).resolve().parents[1] / "conf")
 def compose_config(overrides: list[str]):
     from hydra import compose, initialize_config_dir
 
-    from workbench.config import register
+    from workbench.experiment import register_configs
 
-    register()
+    register_configs()
     with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
         return compose("config", overrides=overrides)
 
@@ -37,7 +37,8 @@ def compose_config(overrides: list[str]):
 def bare_loop(cfg) -> tuple[int, float, dict[str, int]]:
     """Run cfg.demos demos with rendering but no recording; (steps, wall s, frames per camera)."""
     from workbench.cell import Cell
-    from workbench.demo import DemoFailed, demonstrator
+    from workbench.errors import DemoFailed
+    from workbench.experiment import for_config
     from workbench.record.recorder import _period
 
     seed = int(cfg.seed)
@@ -46,7 +47,7 @@ def bare_loop(cfg) -> tuple[int, float, dict[str, int]]:
     for demo in range(int(cfg.demos)):
         # the same seeds as record_demo, so both loops run the same demonstrations
         t0 = time.perf_counter()
-        cell_cfg, make_teacher = demonstrator(cfg, demo)
+        cell_cfg, make_teacher = for_config(cfg).teacher(cfg, demo)
         cell = Cell(cfg.physics, cell_cfg, seed=int(np.random.default_rng([seed, demo]).integers(2**31)))
         try:
             teacher = make_teacher(cell, np.random.default_rng([seed, demo, 1]), scratch / f"demo_{demo:03d}")
@@ -78,7 +79,7 @@ def bare_loop(cfg) -> tuple[int, float, dict[str, int]]:
 
 
 def recorded_loop(cfg, out: Path) -> tuple[int, float, dict]:
-    from workbench.record.recorder import record_run
+    from workbench.experiment import record as record_run
 
     t0 = time.perf_counter()
     run = record_run(cfg, out)

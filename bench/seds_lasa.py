@@ -42,10 +42,10 @@ os.environ.setdefault("MKL_NUM_THREADS", "1")
 import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
-from workbench.learn.seds import SEDS  # noqa: E402
-
 import gmr  # noqa: E402,F401  (imported up front so that fit times do not include imports)
 import sklearn.mixture  # noqa: E402,F401
+
+from workbench.learn.seds import SEDS  # noqa: E402
 
 STEP = 10  # 1000 points -> 100
 

@@ -1,4 +1,5 @@
-# Primary config of `workbench record`: the schema is workbench.config.Config (documented there).
+# Primary config of `workbench record`: the schema is workbench.config.Config with every experiment's keys
+# (composed by workbench.experiment.config_schema; each key documented where it is declared).
 defaults:
   - record_schema
   - cell: gantry

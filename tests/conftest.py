@@ -4,17 +4,23 @@ real runs of the end-to-end tests, made in the background (``background_run``)."
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import threading
 from pathlib import Path
 
-import pytest
-from hydra import compose, initialize_config_dir
+# One OpenBLAS thread, in the tests and the `workbench` commands they start (set before numpy loads):
+# the learners' matrices are tiny, and on 2 busy cores OpenBLAS's threads only wait for each other
+# (fitting seed 000's skills: 1.2 s with one thread, 32 s with two while another process runs).
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-from workbench.apps import CONF_DIR
-from workbench.config import register
+import pytest  # noqa: E402
+from hydra import compose, initialize_config_dir  # noqa: E402
 
-register()
+from workbench.apps import CONF_DIR  # noqa: E402
+from workbench.experiment import register_configs  # noqa: E402
+
+register_configs()
 ROOT = Path(__file__).resolve().parents[1]
 VENV_BIN = ROOT / ".venv" / "bin"
 
@@ -45,7 +51,7 @@ def config():
 @pytest.fixture(scope="session")
 def recorded_run(tmp_path_factory) -> Path:
     """A real run of the default experiment: 2 scripted demonstrations, seed 0."""
-    from workbench.record.recorder import record_run
+    from workbench.experiment import record as record_run
 
     out = tmp_path_factory.mktemp("run")
     record_run(make_config("demos=2", "seed=0"), out)

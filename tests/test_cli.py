@@ -1,8 +1,11 @@
-"""The `workbench` console script and its Hydra apps, as a user runs them."""
+"""The `workbench` console script and its Hydra apps, as a user runs them: usage, `topics`, bad
+values named, missing files named (no run is made; `workbench record`'s is in tests/e2e/test_record.py)."""
 
 import subprocess
 
-from .conftest import VENV_BIN
+import pytest
+
+from tests.conftest import VENV_BIN
 
 
 def _run(*args, timeout=120):
@@ -21,6 +24,7 @@ def test_topics_prints_the_table():
     assert out.returncode == 0 and "| `/wrench/{sensor}/filtered` |" in out.stdout
 
 
+@pytest.mark.slow  # three `workbench record` starts: each imports the whole workbench (~5-9 s on 2 busy cores)
 def test_bad_values_name_the_key_and_what_was_expected(tmp_path):
     out = _run("record", "cell.parts.hole.kind=washer", f"hydra.run.dir={tmp_path}")
     assert out.returncode != 0
@@ -29,12 +33,6 @@ def test_bad_values_name_the_key_and_what_was_expected(tmp_path):
     assert out.returncode != 0 and "demos" in out.stderr and "Integer" in out.stderr
     out = _run("record", "cell=nowhere", f"hydra.run.dir={tmp_path}")
     assert out.returncode != 0 and "nowhere" in out.stderr and "gantry" in out.stderr
-
-
-def test_record_prints_where_the_files_are(cli_recorded_run):
-    run_dir, stdout = cli_recorded_run  # the command exited 0
-    assert f"rerun {run_dir}/demo_000.rrd" in stdout and "demo_000.mcap" in stdout
-    assert (run_dir / ".hydra" / "config.yaml").exists()
 
 
 def test_view_and_recover_name_a_missing_file(tmp_path):

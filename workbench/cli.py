@@ -10,27 +10,35 @@ from __future__ import annotations
 import importlib
 import sys
 
+from workbench.experiment import Verb, experiments
+from workbench.record.topics import markdown_table
+
 VERBS = {
     "record": ("workbench.apps.record", None, "record scripted demonstrations (Hydra overrides)"),
     "report": ("workbench.apps.report", "run", "write reports/<experiment>/index.{md,html}"),
-    "learn": ("workbench.apps.learn", "run", "fit the skill models of a run: <run>/models/"),
-    "evaluate": ("workbench.apps.evaluate", "run", "BLEU, leave-one-part-out, closed loop: <run>/evaluation.json"),
-    "run-script": ("workbench.apps.record", "demo.script",
-                   "execute an AMP script file on a cell and record it (e.g. cell=modular)"),
+    "learn": ("workbench.apps.learn", "run", "fit the models of a run as its experiment defines them: <run>/models/"),
+    "evaluate": ("workbench.apps.evaluate", "run", "evaluate a run as its experiment defines it (BLEU, Table I, ...): <run>/evaluation.json"),
     "view": ("workbench.apps.view", "file", "open a .rrd (or .mcap) in the Rerun viewer"),
     "recover": ("workbench.apps.recover", "file", "rebuild a valid .mcap/.rrd from a killed recording"),
     "teleop": ("workbench.apps.teleop", "teleop.replay",
                "demonstrate at the keyboard console (cell=precision|modular), live in Rerun; or replay keys"),
     "topics": (None, None, "print the topic table"),
+    "experiments": (None, None, "list the installed experiments, their presets and verbs"),
 }
 
 
 NAMED_BY_EXPERIMENT = ("learn", "evaluate", "report")
 
 
+def experiment_verbs() -> dict[str, Verb]:
+    """Verbs the experiments add (e.g. amp_hmm's run-script)."""
+    return {name: verb for exp in experiments().values() for name, verb in exp.verbs().items()}
+
+
 def usage() -> str:
     lines = ["usage: workbench VERB [ARGS...]", "", "verbs:"]
-    lines += [f"  {v:10s} {h}" for v, (_, _, h) in VERBS.items()]
+    lines += [f"  {v:12s} {h}" for v, (_, _, h) in VERBS.items()]
+    lines += [f"  {v:12s} {verb.help}" for v, verb in experiment_verbs().items()]
     lines += ["", "ARGS are Hydra overrides (key=value, --multirun, --help, --cfg job)."]
     return "\n".join(lines)
 
@@ -41,19 +49,23 @@ def main(argv: list[str] | None = None) -> int:
         print(usage())
         return 0
     verb, args = argv[0], argv[1:]
-    if verb not in VERBS:
+    extra = experiment_verbs()
+    if verb not in VERBS and verb not in extra:
         print(f"workbench: unknown verb {verb!r}\n\n{usage()}", file=sys.stderr)
         return 2
-    module, positional, _ = VERBS[verb]
     if verb == "topics":
-        from .record.topics import markdown_table
-
         print(markdown_table())
         return 0
+    if verb == "experiments":
+        print(experiments_table())
+        return 0
+    if verb in extra:  # an experiment's verb: an app with its own leading overrides
+        module, positional, prefix = extra[verb].app, extra[verb].positional, list(extra[verb].overrides)
+    else:
+        (module, positional, _), prefix = VERBS[verb], []
     if positional and args and "=" not in args[0] and not args[0].startswith("-"):
         args = [f"{positional}='{args[0]}'", *args[1:]]  # quoted: paths may hold Hydra syntax
-    if verb == "run-script":  # a recording of one demo whose teacher is the script
-        args = ["demo=amp", "demos=1", "name=run_script", *args]
+    args = prefix + args
     if verb == "teleop":  # `replay=FILE` is short for teleop.replay (quoted: paths may hold Hydra syntax)
         args = [f"teleop.replay='{a.split('=', 1)[1]}'" if a.startswith("replay=") else a for a in args]
     if verb in NAMED_BY_EXPERIMENT:  # `experiment=X` finds the runs of experiment X, as `record` made them
@@ -61,6 +73,14 @@ def main(argv: list[str] | None = None) -> int:
     sys.argv = [f"workbench {verb}", *args]
     importlib.import_module(module).main()
     return 0
+
+
+def experiments_table() -> str:
+    lines = ["| experiment | demo.name | presets (experiment=...) | verbs | what |", "|---|---|---|---|---|"]
+    for exp in experiments().values():
+        presets = ", ".join(exp.preset_names()) or "-"
+        lines.append(f"| `{exp.name}` | `{exp.demo}` | {presets} | {', '.join(exp.verbs()) or '-'} | {exp.summary} |")
+    return "\n".join(lines)
 
 
 if __name__ == "__main__":

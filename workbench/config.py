@@ -6,10 +6,10 @@ the wrong type fails at start-up with its full key (``cell.cameras.top.width``).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Any, Optional
+from dataclasses import MISSING as MISSING_FIELD
+from dataclasses import dataclass, field, fields, is_dataclass, make_dataclass
+from typing import Any, Optional, Sequence, get_type_hints
 
-from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
 
@@ -119,21 +119,6 @@ class FixtureConfig:
 
 
 @dataclass
-class AmpCellConfig:
-    """How AMP instructions (seed 000, Table 1) address the cell's modules; empty in cells that
-    run no AMP scripts."""
-
-    robot: str = ""  # the manipulator RobotMove / RobotAdjusting drive (the MJRM)
-    axes: dict[int, str] = field(default_factory=dict)  # axis number -> <manipulator>/<axis>
-    # IO device -> what it switches: manipulator, aemm -> a manipulator with a gripper;
-    # fixture -> a fixture; screwdriver -> a switch
-    io: dict[str, str] = field(default_factory=dict)
-    lights: dict[str, str] = field(default_factory=dict)  # upper, lower -> cell light
-    cameras: dict[str, str] = field(default_factory=dict)  # tray, upper, lower -> cell camera
-    force_sensor: str = ""  # the manipulator whose F/T sensor ForceControlAxis reads (the MAM)
-
-
-@dataclass
 class DispenserConfig:
     tool: str = MISSING  # the part it dispenses through (a glue needle)
     rate: float = 20.0  # nl/s while on; the volume dispensed so far is on /io
@@ -152,27 +137,6 @@ class CellConfig:
     table_size: list[float] = field(default_factory=lambda: [400.0, 400.0, 10.0])  # mm
     switches: list[str] = field(default_factory=list)  # plain IO outputs (e.g. a screwdriver)
     dispensers: dict[str, Optional[DispenserConfig]] = field(default_factory=dict)  # glue dispensers (IO); null = left out
-    amp: AmpCellConfig = field(default_factory=AmpCellConfig)
-
-
-@dataclass
-class DemoConfig:
-    name: str = "pick_insert"  # pick_insert | amp
-    script: str = ""  # amp: run this AMP script file instead of a teacher's (`workbench run-script`)
-    skill: str = ""  # precision: execute this learned skill (a models/skill directory) instead of a teacher
-    manipulator: str = "gantry"
-    part: str = "peg"  # the part that is carried
-    target: str = "hole"  # the part it is inserted into
-    # seeded variation of the part's start pose: uniform half-ranges around its nominal pose
-    start_jitter_xy: float = 15.0  # mm
-    start_jitter_yaw: float = 20.0  # deg
-    align_error_std: float = 0.15  # mm, demonstrator's lateral error at the hole
-    safe_height: float = 70.0  # mm above the table for carrying
-    approach_clearance: float = 15.0  # mm above a part before descending
-    grip_depth: float = 8.0  # mm below the part top where the fingers close (< finger length / 2)
-    insert_speed: float = 5.0  # mm/s
-    insert_force: float = 3.0  # N, contact force that ends the insertion
-    phase_timeout: float = 10.0  # s, a phase that runs longer fails the demo
 
 
 @dataclass
@@ -188,154 +152,6 @@ class RecordConfig:
     rerun: bool = True
     chunk_size: int = 1024 * 1024  # bytes per zstd chunk in the MCAP file
     queue_size: int = 256  # samples buffered for the writer thread
-
-
-SKILLS = ("grasp", "handover", "alignment", "insert1", "insert2")  # seed 000, section III
-
-
-@dataclass
-class AmpPartConfig:
-    """One of seed 000's parts: its skills, the target part's shape and its basal part's fit."""
-
-    skills: list[str] = MISSING  # in order, from SKILLS
-    # peg: the target part is a peg going into the basal part's hole; ring: the target part is a
-    # ring (a gear-piece) going down over the basal part, a shaft
-    fit: str = "peg"
-    shape: str = "cylinder"  # cylinder | box (square section: 90° symmetric, a square hole)
-    radius: float = 4.0  # mm, of the peg or the shaft (half width for a box)
-    length: float = 32.0  # mm, height of the target part (the peg's length, the ring's height)
-    clearance: float = 0.1  # mm, diametral, of the fit
-    chamfer: float = 0.4  # mm x 45° at the hole's entry
-    depth: float = 12.0  # mm of engagement: the hole's depth, or the shaft's length
-    wall: float = 4.0  # mm, a ring's wall
-    placement_error: float = 0.3  # mm: the basal part lies within ± this of the MAM's centre
-    placement_yaw_error: float = 0.0  # deg, likewise (box parts)
-    color: list[float] = field(default_factory=lambda: [0.85, 0.7, 0.3, 1.0])
-
-
-@dataclass
-class AmpTeachConfig:
-    """Teach-pendant positions of the modular cell (mm, deg, % of max speed), taught once."""
-
-    tray_above_z: float = 120.0  # MJRM TCP height over the tray
-    avoid: list[float] = field(default_factory=lambda: [-50.0, 60.0, 240.0, 0.0])  # avoidance point
-    avoid_alt: list[float] = field(default_factory=lambda: [20.0, 40.0, 260.0, 0.0])  # a second one
-    assembly_xy: list[float] = field(default_factory=lambda: [150.0, 0.0])  # the MAM's centre
-    carry_z: float = 240.0  # MJRM TCP height while carrying over the assembly area
-    measure_z: float = 145.0  # target part's bottom while the CAM images it (working distance)
-    entry_gap: float = 1.0  # mm above the hole's entry where insertion starts
-    grip_depth: float = 9.0  # MJRM TCP below the part's top (its fingers end flush with the top)
-    aemm_grip_depth: float = 6.0  # AEMM TCP below the part's top (its palm 1 mm above the top)
-    aemm_ready_z: float = 295.0  # AEMM TCP height while waiting (clear of the MJRM carrying a part)
-    cam_in: float = 240.0  # axis 4 with the CAM's cameras on the assembly axis
-    cam_out: float = 0.0
-    light: float = 1.0  # LightSource intensity for imaging
-    approach_speed: float = 30.0  # % for the last moves onto a part
-    insert_speed: float = 10.0  # %
-    force_band: list[float] = field(default_factory=lambda: [0.2, 6.0])  # N, ForceControlAxis
-    press_depth: float = 0.0  # mm the AEMM presses past the seated position
-
-
-@dataclass
-class AmpDemoConfig:
-    """Scripted AMP teachers (seed 000): demo i assembles part ``order[i % len(order)]``."""
-
-    parts: dict[str, AmpPartConfig] = field(default_factory=dict)
-    order: list[str] = field(default_factory=list)  # [] = parts in their listed order
-    tray_jitter_xy: float = 8.0  # mm, part position in the tray (uniform ±)
-    tray_jitter_yaw: float = 40.0  # deg, box parts (uniform ±)
-    p_open_first: float = 0.5  # an engineer opens the gripper before moving (probabilities)
-    p_second_avoid: float = 0.3  # passes a second avoidance point
-    p_remeasure: float = 0.4  # measures and adjusts a second time in alignment
-    p_light_order: float = 0.5  # switches the lower light first
-    timeout: float = 30.0  # s, an instruction that runs longer fails
-    teach: AmpTeachConfig = field(default_factory=AmpTeachConfig)
-
-
-@dataclass
-class PrecisionDemoConfig:
-    """Scripted teachers of seed 001 (Algorithm 1): the teacher steps the robot and sets its
-    selective attention; demos ``full_demos`` and later only demonstrate the pose alignment, from
-    more widely varied starts (Fig. 8a's 7 + 7)."""
-
-    task: str = "sleeve_cavity"  # sleeve_cavity (9 stages, Fig. 7) | coil_cylinder (align, insert) | sleeve_insertion
-    full_demos: int = 7  # demos 0 .. full_demos-1 demonstrate the whole skill
-    start_xy: float = 0.7  # mm, object 1's start offset from the target (uniform ±), full demos
-    start_xy_wide: float = 1.0  # mm, the alignment-only demos
-    start_offset: list[float] = field(default_factory=lambda: [0.0, 0.0])  # mm, mean lateral start offset
-    start_gap: list[float] = field(default_factory=lambda: [1.2, 2.2])  # mm above object 2 (uniform)
-    start_tilt: float = 1.2  # deg, object 2's tilt about x and y (uniform ±)
-    start_attitude: float = 0.0  # deg, object 1's inclination relative to object 2 in each view (uniform ±), set by turning object 2
-    target_gap: float = 1.0  # mm between object 1's end and object 2's end once aligned
-    approach: str = "lateral_first"  # lateral_first (over object 2, then down) | descend_first (down, then in)
-    gain: list[float] = field(default_factory=lambda: [0.25, 0.4])  # fraction of the error per step
-    tilt_gain: list[float] = field(default_factory=lambda: [0.2, 0.35])
-    max_step: float = 0.25  # mm per teacher step
-    step_noise: float = 0.03  # relative noise of a step (the teacher's hand)
-    tolerance: float = 0.004  # mm / deg: the teacher is satisfied within this
-    max_steps: int = 80  # per stage
-    insert_step: float = 0.1  # mm per step of a force-constrained insertion (at most; slower near the end)
-    insert_depth: float = 0.05  # mm left between the sleeve's bottom and manipulator 3's plate
-    lateral_force: float = 0.02  # N: above it the teacher corrects sideways during insertion
-    axial_force: float = 0.2  # N: the insertion slows as the axial force grows, and backs off beyond it
-    contact_force: float = 0.05  # N: the needle touches the module's top
-    glue_volume: float = 10.0  # nl dispensed at the joint
-    settle: float = 0.05  # s waited after each step before the state is read
-
-
-@dataclass
-class LearnConfig:
-    """`workbench learn`: one model per skill and method, fitted on the segments of a run."""
-
-    # HMM states per skill; 0 = one per step of the skill's median demonstration (the paper's grasp
-    # model: 11 states for 11-step sequences); never more than the longest demonstration
-    n_states: int = 0
-    max_jump: int = 2  # left-to-right band: i -> i .. i + max_jump
-    n_iter: int = 200  # Baum-Welch iterations at most
-    # GMR components per skill (the paper's K), capped by the data
-    gmr_components: dict[str, int] = field(default_factory=lambda: {
-        "grasp": 35, "handover": 13, "alignment": 20, "insert1": 7, "insert2": 10})
-    lwr_bandwidth: float = 1.0  # steps, Gaussian kernel width of LWR
-    generate: str = "greedy"  # HMM generation: greedy (eq. 8-10 + stall rule) | viterbi
-    # seed 001 (demo=precision): Gaussians of the dynamical systems and of the coupled inferences
-    ifds_components: int = 3  # image feature dynamical system (section VII.B.2: K = 3)
-    fcm_components: int = 2  # force constrained motion (VII.B.4: K = 2)
-    coupled_components: int = 3  # coupled state inference (K = 3)
-    seds_max_iter: int = 500  # SEDS optimiser iterations (the paper's 500, objective mse)
-
-
-@dataclass
-class EvaluateConfig:
-    """`workbench evaluate`: BLEU of each method against the demonstrations, and the closed loop."""
-
-    bleu_order: int = 4  # max n-gram order
-    smoothing: str = "exp"  # none | floor | add-k | exp (sacrebleu)
-    leave_one_part_out: bool = True
-    closed_loop_seeds: int = 10  # gear-piece onto gear-shaft runs with the generated sequences
-    closed_loop_part: str = "gear"  # the new part (of amp.parts, not in amp.order) they assemble
-    # seed 001: executions of the learned skill by Algorithm 2 (recorded like demonstrations)
-    executions: int = 3  # runs, from new start poses (demo numbers 1000 + i)
-    stages: int = 0  # actions of the skill's FSM to run; 0 = all
-    stop_threshold: float = 0.3  # ε: an image feature guided action stops when ||ξ(t+1) - ξ(t)|| < ε px
-    stop_threshold_um: float = 1.0  # ε of force constrained actions, µm
-    max_steps: int = 200  # per action
-    perturb_step: int = 9  # at this step of the pose alignment object 2 is lifted suddenly (Fig. 9); -1 = never
-    perturb_lift: float = 0.15  # mm
-    position_gain: float = 1.0  # visual position controller: fraction of the image error per step
-    attitude_gain: float = 1.0  # visual attitude controller
-    # seed 001, force constrained actions: the compliant motion controller (eq. 13)
-    stiffness_method: str = "proposed"  # Γ: proposed (eq. 14) | stiffness_profile (Ureche et al. 2015) | constant
-    stiffness: float = 10.0  # mN/µm, Λ's diagonal (section VII.B.5)
-    force_floor: float = 2.0  # mN: σ_f's floor in eq. 14, and the least force that counts as contact
-    # the insertion study (experiment=insertion_stiffness, Table II): every method of stiffness_methods
-    # under every attitude of attitudes, `executions` runs each; no attitudes = the skill's ordinary executions
-    attitudes: list[str] = field(default_factory=list)  # settings to run (e.g. [A, B, C, D, E]); [] = no study
-    attitude_settings: dict[str, list[float]] = field(default_factory=lambda: {  # object 1's [side, mid]
-        "A": [90.0, 90.0], "B": [90.5, 90.5], "C": [89.5, 89.5], "D": [89.5, 90.5], "E": [90.5, 89.5]})  # deg
-    stiffness_methods: list[str] = field(default_factory=lambda: ["proposed", "stiffness_profile", "constant"])
-    attitude: list[float] = field(default_factory=list)  # this execution's setting (the study sets it); empty = as demonstrated
-    force_limit: float = 1000.0  # mN: an insertion whose force exceeds it has failed (damaged parts)
-    depth_tolerance: float = 0.05  # mm: an insertion succeeds when object 1 ends this close to its demonstrated depth
 
 
 @dataclass
@@ -368,6 +184,23 @@ class TeleopConfig:
 
 
 @dataclass
+class DemoConfig:
+    """The teacher; each experiment adds its own keys (``Experiment.config["demo"]``)."""
+
+    name: str = "pick_insert"  # the experiment whose teacher demonstrates: pick_insert | amp | precision
+
+
+@dataclass
+class LearnConfig:
+    """`workbench learn`: the experiments' learners add their keys (``Experiment.config["learn"]``)."""
+
+
+@dataclass
+class EvaluateConfig:
+    """`workbench evaluate`: the experiments add their keys (``Experiment.config["evaluate"]``)."""
+
+
+@dataclass
 class Config:
     name: str = "pick_insert"  # experiment name: recordings/<name>/, reports/<name>/
     seed: int = 0
@@ -377,8 +210,6 @@ class Config:
     cell: CellConfig = field(default_factory=CellConfig)
     demo: DemoConfig = field(default_factory=DemoConfig)
     record: RecordConfig = field(default_factory=RecordConfig)
-    amp: AmpDemoConfig = field(default_factory=AmpDemoConfig)
-    precision: PrecisionDemoConfig = field(default_factory=PrecisionDemoConfig)
     learn: LearnConfig = field(default_factory=LearnConfig)
     evaluate: EvaluateConfig = field(default_factory=EvaluateConfig)
     teleop: TeleopConfig = field(default_factory=TeleopConfig)
@@ -411,11 +242,46 @@ class FileConfig:
     web: bool = False  # view: serve the web viewer instead of opening a window
 
 
-def register() -> None:
-    cs = ConfigStore.instance()
-    cs.store(name="record_schema", node=Config)
-    cs.store(group="cell", name="schema", node=CellConfig)
-    cs.store(group="demo", name="schema", node=DemoConfig)
-    cs.store(name="report_schema", node=ReportConfig)
-    cs.store(name="stage_schema", node=StageConfig)
-    cs.store(name="file_schema", node=FileConfig)
+def _same_default(f) -> Any:
+    """A new field with ``f``'s default (a field object belongs to one dataclass)."""
+    if f.default_factory is not MISSING_FIELD:
+        return field(default_factory=f.default_factory)
+    return field(default=f.default)
+
+
+def extend(base: type, parts: Sequence[type]) -> type:
+    """A dataclass named like ``base`` with its fields and then every field of ``parts`` (in order).
+
+    Nodes the experiments add keys to (``demo``, ``learn``, ``evaluate``, ``cell``) are composed
+    this way, so every key keeps its type, default and comment; a key declared twice is an error."""
+    if not parts:
+        return base
+    owner: dict[str, type] = {}
+    specs = []
+    for cls in (base, *parts):
+        hints = get_type_hints(cls)
+        for f in fields(cls):
+            if f.name in owner:
+                raise TypeError(f"{cls.__qualname__}.{f.name} is already declared by {owner[f.name].__qualname__}")
+            owner[f.name] = cls
+            specs.append((f.name, hints[f.name], _same_default(f)))
+    return make_dataclass(base.__name__, specs, namespace={"__doc__": base.__doc__})
+
+
+def schema(base: type, nodes: dict[str, Sequence[type]]) -> type:
+    """``base`` with each of its nodes extended by ``nodes[node]``; every other key of ``nodes`` is
+    added as a node of its own (one dataclass, e.g. an experiment's ``amp`` node)."""
+    hints = get_type_hints(base)
+    specs = []
+    for f in fields(base):
+        if f.name in nodes and is_dataclass(hints[f.name]):
+            node = extend(hints[f.name], nodes[f.name])
+            specs.append((f.name, node, field(default_factory=node)))
+        else:
+            specs.append((f.name, hints[f.name], _same_default(f)))
+    own = [name for name in nodes if name not in {f.name for f in fields(base)}]
+    for name in own:
+        if len(nodes[name]) != 1:
+            raise TypeError(f"config node {name!r} is declared by {len(nodes[name])} experiments")
+        specs.append((name, nodes[name][0], field(default_factory=nodes[name][0])))
+    return make_dataclass(base.__name__, specs, namespace={"__doc__": base.__doc__})

@@ -11,3 +11,7 @@ class ConfigError(ValueError):
 
 class RecordingError(ValueError):
     """A recording file is missing, unreadable or lacks what was asked for."""
+
+
+class DemoFailed(RuntimeError):
+    """A teacher could not finish its demonstration (the demo is recorded with outcome failed)."""

@@ -1,4 +1,4 @@
-# Scripted pick-and-insert teacher (workbench.demo.scripted.PickAndInsert); schema DemoConfig.
+# Scripted pick-and-insert teacher (workbench.experiments.pick_insert.teacher.PickAndInsert); keys PickInsertConfig.
 defaults:
   - schema
   - _self_

@@ -8,19 +8,17 @@ from pathlib import Path
 import hydra
 from hydra.core.hydra_config import HydraConfig
 
-from ..config import register
-from . import CONF_DIR
+from workbench.apps import CONF_DIR
+from workbench.experiment import record, register_configs
 
-register()
+register_configs()
 
 
 @hydra.main(config_path=CONF_DIR, config_name="config", version_base="1.3")
 def main(cfg) -> None:
-    from ..record.recorder import record_run
-
     out = Path(HydraConfig.get().runtime.output_dir)
     try:
-        run = record_run(cfg, out)
+        run = record(cfg, out)
     except KeyboardInterrupt:
         print(f"\ninterrupted: the files in {out} are finalized up to the interrupt", file=sys.stderr)
         raise SystemExit(130)

@@ -6,16 +6,15 @@ from pathlib import Path
 
 import hydra
 
-from ..config import register
-from . import CONF_DIR
+from workbench.apps import CONF_DIR
+from workbench.experiment import register_configs
+from workbench.record.recover import recover
 
-register()
+register_configs()
 
 
 @hydra.main(config_path=CONF_DIR, config_name="file", version_base="1.3")
 def main(cfg) -> None:
-    from ..record.recover import recover
-
     result = recover(Path(cfg.file))
     state = f"damaged tail dropped ({result.damaged})" if result.damaged else "the input was complete"
     print(f"recovered {result.messages} messages: {state}")

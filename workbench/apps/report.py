@@ -6,25 +6,25 @@ from pathlib import Path
 
 import hydra
 
-from ..config import register
-from . import CONF_DIR
+from workbench.apps import CONF_DIR
+from workbench.experiment import for_run, register_configs
+from workbench.record.rundir import RunDir
+from workbench.report import build_report, build_sweep_report
 
-register()
+register_configs()
 
 
 @hydra.main(config_path=CONF_DIR, config_name="report", version_base="1.3")
 def main(cfg) -> None:
-    from ..report import build_report, build_sweep_report, find_run, is_sweep, read_summary
-    from ..report.sweep import job_dirs
-
-    run_dir = find_run(cfg.run, cfg.recordings_dir, cfg.name)
-    if is_sweep(run_dir):  # reports/<experiment>/<sweep dir name>/, one sub-report per job
-        experiment = read_summary(job_dirs(run_dir)[0]).get("experiment", cfg.name)
-        page = build_sweep_report(run_dir, Path(cfg.out_dir) / experiment / run_dir.name, cfg.keyframes)
+    run = RunDir.find(cfg.run, cfg.recordings_dir, cfg.name)
+    experiment = for_run(run.path)
+    if run.is_sweep:  # reports/<experiment>/<sweep dir name>/, one sub-report per job
+        name = run.jobs()[0].summary().get("experiment", cfg.name)
+        page = build_sweep_report(run.path, Path(cfg.out_dir) / name / run.path.name, cfg.keyframes, experiment)
     else:
-        experiment = read_summary(run_dir).get("experiment", cfg.name)
-        page = build_report(run_dir, Path(cfg.out_dir) / experiment, keyframes=cfg.keyframes)
-    print(f"report of {run_dir}:\n  {page}\n  {page.with_name('index.md')}")
+        name = run.summary().get("experiment", cfg.name)
+        page = build_report(run.path, Path(cfg.out_dir) / name, keyframes=cfg.keyframes, experiment=experiment)
+    print(f"report of {run.path}:\n  {page}\n  {page.with_name('index.md')}")
 
 
 if __name__ == "__main__":

@@ -7,22 +7,22 @@ overrides win over it.
 
 from __future__ import annotations
 
+import logging
 from pathlib import Path
 
+from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
-from ..config import Config
-from ..errors import ConfigError
-from ..report.run import find_run, is_sweep, read_summary
-from ..report.sweep import job_dirs
+from workbench.errors import ConfigError
+from workbench.experiment import structured
+from workbench.record.rundir import RunDir
 
 STAGE_GROUPS = ("learn", "evaluate")
 
 
 def stage_runs(cfg) -> list[Path]:
     """The run directory named by ``cfg`` (run / recordings_dir / name), or every job of a sweep."""
-    run_dir = find_run(cfg.run, cfg.recordings_dir, cfg.name)
-    return job_dirs(run_dir) if is_sweep(run_dir) else [run_dir]
+    return [r.path for r in RunDir.find(cfg.run, cfg.recordings_dir, cfg.name).runs()]
 
 
 def stage_overrides(task_overrides: list[str]) -> list[str]:
@@ -39,15 +39,16 @@ def job_config(run_dir: Path, cfg, task_overrides: list[str]) -> DictConfig:
     """The run's recorded config on the schema, with the command line's learn/evaluate overrides
     (their values as ``cfg``, the composed stage config, holds them) applied; ``seed`` from run.json
     when the run has no recorded config."""
-    recorded = Path(run_dir) / ".hydra" / "config.yaml"
-    job = OmegaConf.structured(Config)
+    run = RunDir(run_dir)
+    recorded = run.config_file
+    job = structured()
     if recorded.is_file():
         try:
             job = OmegaConf.merge(job, OmegaConf.load(recorded))
         except Exception as exc:  # omegaconf's errors name the key, not the file
             raise ConfigError(str(recorded), f"does not match the config schema: {exc}") from None
     else:
-        job.seed = int(read_summary(run_dir).get("seed") or 0)
+        job.seed = int(run.summary().get("seed") or 0)
     for key in stage_overrides(task_overrides):
         OmegaConf.update(job, key, OmegaConf.select(cfg, key), merge=True)
     return job
@@ -60,9 +61,11 @@ def describe_overrides(task_overrides: list[str]) -> str:
 
 def run_stage(cfg, verb: str, work, wrote: str) -> None:
     """``work(run_dir, job)`` on every run ``cfg`` names (each job of a sweep), with the run's own
-    settings and the command line's learn/evaluate overrides; prints what it did."""
-    from hydra.core.hydra_config import HydraConfig
+    settings and the command line's learn/evaluate overrides; prints what it did.
 
+    The application's logging: hmmlearn's per-fit convergence messages (warnings on the structural
+    zeros of a left-to-right model) are not shown, its errors are."""
+    logging.getLogger("hmmlearn").setLevel(logging.ERROR)
     overrides = list(HydraConfig.get().overrides.task)
     print(describe_overrides(overrides))
     for run_dir in stage_runs(cfg):

@@ -1,5 +1,8 @@
 """`workbench teleop cell=precision|modular`: demonstrate at the keyboard console, live in Rerun;
-`workbench teleop replay=<recording.mcap | keys.txt>`: feed recorded keys back, headless."""
+`workbench teleop replay=<recording.mcap | keys.txt>`: feed recorded keys back, headless.
+
+The experiment of ``demo.name`` supplies its teleoperation parts (``Experiment.teleop()``, a
+``TeleopKit``); this app hands them to the session and the console."""
 
 from __future__ import annotations
 
@@ -14,10 +17,14 @@ import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import OmegaConf
 
-from ..config import Config, register
-from . import CONF_DIR
+from workbench.apps import CONF_DIR
+from workbench.errors import ConfigError
+from workbench.experiment import TeleopKit, for_config, register_configs, structured
+from workbench.record.rundir import RunDir
+from workbench.teleop.live import LiveView
+from workbench.teleop.session import TeleopSession, replay_source
 
-register()
+register_configs()
 
 
 def _summary(run: dict, out: Path) -> None:
@@ -28,20 +35,24 @@ def _summary(run: dict, out: Path) -> None:
         print(f"learn: workbench learn run={out}    view: workbench view {run['demos'][-1]['rrd']}")
 
 
+def teleop_kit(cfg) -> TeleopKit:
+    """The teleoperation parts of ``cfg.demo.name``'s experiment."""
+    kit = for_config(cfg).teleop()
+    if kit is None:
+        raise ConfigError("demo.name", f"experiment {cfg.demo.name!r} cannot be demonstrated at the console")
+    return kit
+
+
 def replay(cfg, out: Path) -> dict:
     """The keys of a recording (on its recorded config, as demo number it had) or of a key script."""
-    from ..teleop.live import LiveView
-    from ..teleop.session import TeleopSession, cell_kind, replay_source
-
-    source = replay_source(cfg.teleop.replay, cell_kind(cfg))
+    source = replay_source(cfg.teleop.replay, teleop_kit(cfg))
     if source["config"] is not None:  # the recording's own settings, so the same keys do the same
-        job = OmegaConf.merge(OmegaConf.structured(Config), OmegaConf.create(source["config"]))
+        job = structured(OmegaConf.create(source["config"]))
         job.teleop.replay, job.teleop.live = cfg.teleop.replay, cfg.teleop.live
         cfg = job
-    (out / ".hydra").mkdir(parents=True, exist_ok=True)  # the run's config, as `workbench learn` reads it
-    (out / ".hydra" / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
+    RunDir(out).write_config(OmegaConf.to_yaml(cfg, resolve=True))  # the run's config, as `workbench learn` reads it
     live = LiveView(cfg.teleop) if cfg.teleop.live == "connect" else None  # a replay runs headless
-    with TeleopSession(cfg, out, first_demo=source["demo"], selection=source["selection"],
+    with TeleopSession(cfg, out, teleop_kit(cfg), first_demo=source["demo"], selection=source["selection"],
                        live=live.url if live else "") as session:
         for key in source["keys"]:
             session.put(key)
@@ -55,15 +66,14 @@ def replay(cfg, out: Path) -> dict:
 
 
 def console(cfg, out: Path) -> dict:
-    from ..teleop.console import TeleopConsole
-    from ..teleop.live import LiveView
-    from ..teleop.session import TeleopSession
+    from workbench.teleop.console import TeleopConsole  # deferred: Textual loads only for the console, not a replay
 
+    kit = teleop_kit(cfg)
     live = LiveView(cfg.teleop)
     print(live.describe(), flush=True)
     failure: list[BaseException] = []
-    with TeleopSession(cfg, out, live=live.url) as session, _stdout_to(out / "console.log"):
-        app = TeleopConsole(session, live.describe())  # it draws on stderr
+    with TeleopSession(cfg, out, kit, live=live.url) as session, _stdout_to(out / "console.log"):
+        app = TeleopConsole(session, live.describe(), kit)  # it draws on stderr
         _run_console(app, session, failure)
     live.close()
     if failure:

@@ -10,11 +10,11 @@ from pathlib import Path
 
 import hydra
 
-from ..config import register
-from ..errors import RecordingError
-from . import CONF_DIR
+from workbench.apps import CONF_DIR
+from workbench.errors import RecordingError
+from workbench.experiment import register_configs
 
-register()
+register_configs()
 
 
 def viewer_command(path: Path, web: bool) -> list[str]:

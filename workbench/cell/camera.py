@@ -10,7 +10,8 @@ import numpy as np
 import pybullet as p
 from scipy.spatial.transform import Rotation
 
-from ..errors import ConfigError
+from workbench.errors import ConfigError
+
 
 def load_egl(client: int) -> bool:
     """Load PyBullet's EGL renderer plugin into a client (before any body exists, or it draws

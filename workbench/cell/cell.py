@@ -8,12 +8,12 @@ import numpy as np
 import pybullet as p
 from omegaconf import OmegaConf
 
-from ..errors import ConfigError
-from .camera import Camera, Light, load_egl
-from .fixture import Fixture
-from .geometry import BodySpec, Shape, create_body
-from .manipulator import Manipulator
-from .parts import build_part
+from workbench.cell.camera import Camera, Light, load_egl
+from workbench.cell.fixture import Fixture
+from workbench.cell.geometry import BodySpec, Shape, create_body
+from workbench.cell.manipulator import Manipulator
+from workbench.cell.parts import build_part
+from workbench.errors import ConfigError
 
 
 class Dispenser:

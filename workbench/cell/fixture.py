@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pybullet as p
 
-from .weld import weld
+from workbench.cell.weld import weld
 
 
 class Fixture:

@@ -12,7 +12,7 @@ import math
 
 import pybullet as p
 
-from .weld import weld
+from workbench.cell.weld import weld
 
 
 class Gripper:

@@ -11,11 +11,11 @@ from dataclasses import dataclass
 import numpy as np
 import pybullet as p
 
-from ..errors import ConfigError
-from .geometry import IDENTITY, Shape
-from .gripper import Gripper
-from .sensors import ForceTorqueSensor
-from .servo import AxisServo
+from workbench.cell.geometry import IDENTITY, Shape
+from workbench.cell.gripper import Gripper
+from workbench.cell.sensors import ForceTorqueSensor
+from workbench.cell.servo import AxisServo
+from workbench.errors import ConfigError
 
 AXIS_TYPES = {"prismatic": p.JOINT_PRISMATIC, "revolute": p.JOINT_REVOLUTE}
 

@@ -12,8 +12,8 @@ from typing import Callable
 from omegaconf import OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
-from ..errors import ConfigError
-from .geometry import BodySpec, Shape
+from workbench.cell.geometry import BodySpec, Shape
+from workbench.errors import ConfigError
 
 HULL_MARGIN = 1e-3  # mm: Bullet grows convex hulls outward by ~1e-3 units; holes compensate
 

@@ -17,7 +17,9 @@ Three ways to set Γ each step, one interface (``factor``):
   demonstrations, averaged over a 5-step window, each normalised by its largest value; the
   variable the demonstrations agree on is the one the task holds, so
   γ = (1 - v_m) / ((1 - v_m) + (1 - v_f)); the profile γ over the motion (||ξm - ξm*||) is
-  learned with a GMM (GMR, as the coupled force);
+  learned with a GMM (GMR, as the coupled force): the estimator ``StiffnessProfile``
+  (scikit-learn contract, JSON format tag ``workbench.StiffnessProfile/1``), which is also the
+  modulation;
 * ``constant``: Γ = I.
 """
 
@@ -25,7 +27,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..learn.coupled import CoupledGMR
+from workbench.learn._checks import check_int
+from workbench.learn.coupled import CoupledGMR
 
 PROFILE_WINDOW = 5  # steps (section VII.B.5)
 
@@ -58,16 +61,6 @@ class ConstantStiffness:
         return np.ones(len(f_ref))
 
 
-class StiffnessProfile:
-    name = "stiffness_profile"
-
-    def __init__(self, profile: CoupledGMR):
-        self.profile = profile
-
-    def factor(self, x, f, f_ref, sigma_f) -> np.ndarray:
-        return np.clip(self.profile.infer(np.asarray(x, float)), 0.0, 1.0)
-
-
 def resample(x: np.ndarray, n: int) -> np.ndarray:
     """A trajectory (T, d) at n evenly spaced points of its own time base (linear interpolation)."""
     t = np.linspace(0.0, 1.0, len(x))
@@ -94,10 +87,77 @@ def profile_factors(motions: list[np.ndarray], forces: list[np.ndarray], window:
     return [resample(gamma, len(m)) for m in motions]
 
 
-def fit_profile(relative: list[np.ndarray], forces: list[np.ndarray], n_components: int, seed: int) -> CoupledGMR:
+class StiffnessProfile(CoupledGMR):
+    """The stiffness profile (Ureche et al. 2015, see the module doc) as an estimator: ``fit`` on
+    demonstrations computes γ per step (``profile_factors``) and fits the GMR of γ on the motion's
+    progress ||ξm - ξm*|| (a ``CoupledGMR`` with target 0: the motions end at 0); ``predict`` /
+    ``infer`` / ``band`` are the GMR's; ``factor`` is the modulation (γ clipped to [0, 1]).
+
+    Parameters
+    ----------
+    n_components : int, default=3
+        Number of Gaussians of the GMR.
+    window : int, default=PROFILE_WINDOW (5)
+        Steps over which the variances across demonstrations are averaged.
+    reg_covar, random_state, max_iter, n_init
+        As ``CoupledGMR``'s.
+
+    Attributes
+    ----------
+    As ``CoupledGMR``'s, with n_outputs_ = n_dims (one γ per axis) and target_ = 0.
+    """
+
+    name = "stiffness_profile"
+
+    def __init__(self, n_components=3, window=PROFILE_WINDOW, reg_covar=1e-6, random_state=None,
+                 max_iter=500, n_init=1):
+        self.n_components = n_components
+        self.window = window
+        self.reg_covar = reg_covar
+        self.random_state = random_state
+        self.max_iter = max_iter
+        self.n_init = n_init
+
+    def fit(self, motions, forces) -> "StiffnessProfile":
+        """Fit the profile on demonstrations.
+
+        Parameters
+        ----------
+        motions : list of ndarray of shape (n_steps_i, n_dims)
+            Manipulator displacements ξm - ξm* per demonstration (each ends at 0).
+        forces : list of ndarray of shape (n_steps_i, n_dims)
+            The forces at the same steps.
+
+        Returns
+        -------
+        self : StiffnessProfile
+
+        Raises
+        ------
+        ValueError
+            A hyper-parameter or an input is invalid (the message starts with its name).
+        """
+        window = check_int("window", self.window)
+        self._check_params()
+        motions = self._as_list("motions", motions)
+        forces = self._as_list("forces", forces)
+        if len(forces) != len(motions):
+            raise ValueError(f"forces: {len(forces)} demonstrations for {len(motions)} motions")
+        for n, (m, f) in enumerate(zip(motions, forces)):
+            if f.shape != m.shape:
+                raise ValueError(f"forces[{n}]: shape {f.shape}, expected {m.shape} as motions[{n}]")
+        gamma = profile_factors(motions, forces, window)
+        return super().fit(motions, gamma, target=np.zeros(motions[0].shape[1]))
+
+    def factor(self, x, f, f_ref, sigma_f) -> np.ndarray:
+        """Γ for the displacement ``x`` (n_dims,): the profile's γ there, clipped to [0, 1]
+        (``f``, ``f_ref``, ``sigma_f`` are not used: the modulation interface)."""
+        return np.clip(self.infer(np.asarray(x, float)), 0.0, 1.0)
+
+
+def fit_profile(relative: list[np.ndarray], forces: list[np.ndarray], n_components: int, seed: int) -> StiffnessProfile:
     """The stiffness profile over the motion: GMR of γ on ||ξm - ξm*|| (``relative`` ends at 0)."""
-    return CoupledGMR(n_components, random_state=seed).fit(relative, profile_factors(relative, forces),
-                                                            target=np.zeros(relative[0].shape[1]))
+    return StiffnessProfile(n_components, random_state=seed).fit(relative, forces)
 
 
 METHODS = ("proposed", "stiffness_profile", "constant")
@@ -113,5 +173,8 @@ def modulation(method: str, action):
         if action.profile is None:
             raise ValueError(f"action {action.name!r} has no learned stiffness profile (models/skill is older "
                              "than the profile method: run `workbench learn` again)")
-        return StiffnessProfile(action.profile)
+        if not isinstance(action.profile, StiffnessProfile):
+            raise ValueError(f"action {action.name!r}: its profile is a {type(action.profile).__name__}, expected a "
+                             "StiffnessProfile (run `workbench learn` again)")
+        return action.profile
     raise ValueError(f"stiffness method {method!r}: expected one of {', '.join(METHODS)}")

@@ -11,8 +11,8 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from ..cell.kinematics import Kinematics
-from ..vision.features import fold_theta
+from workbench.cell.kinematics import Kinematics
+from workbench.vision.features import fold_theta
 
 
 def project(P: np.ndarray, X: np.ndarray) -> np.ndarray:

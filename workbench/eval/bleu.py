@@ -3,11 +3,13 @@
 Motion numbers are the tokens (no tokenizer). The n-gram order and the smoothing are fixed per
 call and printed in reports (``settings``): unsmoothed 4-gram BLEU is 0 whenever no 4-gram matches,
 which is common on sequences of 5-13 symbols.
+
+No logging side effects: the score is sacrebleu's ``corpus_score`` of the one hypothesis, which
+computes exactly what ``sentence_score`` does but without its warning about ``effective_order``
+(the order is fixed on purpose), so no logger's level needs changing.
 """
 
 from __future__ import annotations
-
-import logging
 
 from sacrebleu.metrics import BLEU
 
@@ -21,10 +23,10 @@ def bleu(hypothesis: list[int], references: list[list[int]], order: int = 4, smo
     if not references:
         raise ValueError("references: expected at least one demonstration")
     # a fixed order, stated in reports (sacrebleu's effective_order would lower it on short inputs)
-    logging.getLogger("sacrebleu").setLevel(logging.ERROR)
     metric = BLEU(max_ngram_order=order, smooth_method=smoothing, tokenize="none", effective_order=False)
     words = lambda seq: " ".join(str(int(s)) for s in seq)  # noqa: E731
-    score = metric.sentence_score(words(hypothesis), [words(r) for r in references]).score / 100.0
+    # sentence BLEU: one hypothesis, every reference its own one-line reference stream
+    score = metric.corpus_score([words(hypothesis)], [[words(r)] for r in references]).score / 100.0
     return min(1.0, score)  # a perfect match comes back as 100.00000000000004 %
 
 

@@ -39,24 +39,29 @@ Other choices
   deviation after removing its mean, so that k-means and ``reg_covar`` do not depend on the units,
   e.g. um against N); the fitted parameters are mapped back exactly (an affine map of a GMM is a
   GMM) and stored in the original units. ``reg_covar`` is therefore in standardised units.
-* Responsibilities are computed in log space with log-sum-exp, so queries far from every
-  component still give finite, normalised weights.
+* Responsibilities are computed in log space with log-sum-exp (``workbench.learn.gaussian``,
+  shared with SEDS), so queries far from every component still give finite, normalised weights.
+  Each component's conditional Gaussian (regression mean and conditional covariance) is gmr's
+  ``MVN.predict``; ``condition`` mixes them with those weights, vectorised over the queries.
+* Estimator contract: scikit-learn's (``get_params`` / ``set_params`` / ``clone``; hyper-parameters
+  are checked in ``fit``; ``NotFittedError`` before it); JSON persistence by
+  ``workbench.learn.persist`` (format tag ``workbench.CoupledGMR/1``).
 * phi must be >= 0 (it is a norm); predicting outside the demonstrated range of phi extrapolates
   with the nearest components' regression lines, as GMR always does.
 """
 
 from __future__ import annotations
 
-import json
-from pathlib import Path
-
 import numpy as np
-from scipy.special import logsumexp
-from sklearn.exceptions import NotFittedError
+from gmr import MVN
+from sklearn.base import BaseEstimator
 from sklearn.mixture import GaussianMixture
 
-_FORMAT = "workbench.coupled_gmr/1"
-_LOG_2PI = float(np.log(2.0 * np.pi))
+from workbench.learn import gaussian
+from workbench.learn._checks import check_float, check_int, check_random_state
+from workbench.learn.persist import JsonModel
+
+_IN = np.array([0])  # the estimator conditions on column 0, phi
 
 
 # ---------------------------------------------------------------------- GMR (module level)
@@ -100,35 +105,27 @@ def _check_x(x, d_in):
     return x
 
 
-def _log_resp(priors, means_in, chol_in, x):
-    """log h_k(x) (n, K) from the input marginals; chol_in are Cholesky factors (K, d, d)."""
-    diff = x[None, :, :] - means_in[:, None, :]                            # (K, n, d)
-    z = np.linalg.solve(chol_in, np.swapaxes(diff, 1, 2))                  # (K, d, n): L^-1 diff
-    maha = np.sum(z * z, axis=1).T                                         # (n, K)
-    logdet = 2.0 * np.sum(np.log(np.diagonal(chol_in, axis1=1, axis2=2)), axis=1)  # (K,)
-    with np.errstate(divide="ignore"):
-        logp = np.log(priors)[None, :]
-    logn = logp - 0.5 * (maha + logdet[None, :] + x.shape[1] * _LOG_2PI)
-    return logn - logsumexp(logn, axis=1, keepdims=True)
-
-
 def responsibilities(priors, means, covariances, x, in_idx):
-    """h_k(x) = pi_k N(x; mu_k^in, Sigma_k^in) / sum_i (...), (n, K), computed with log-sum-exp.
+    """h_k(x) = pi_k N(x; mu_k^in, Sigma_k^in) / sum_i (...), computed with log-sum-exp.
 
-    x: (n, len(in_idx)) values of the dimensions ``in_idx`` (a (n,) array if one input dimension).
+    Parameters
+    ----------
+    priors : ndarray of shape (n_components,)
+    means : ndarray of shape (n_components, n_dims)
+    covariances : ndarray of shape (n_components, n_dims, n_dims)
+    x : ndarray of shape (n_samples, len(in_idx))
+        Values of the dimensions ``in_idx`` (an (n_samples,) array if there is one).
+    in_idx : sequence of int
+
+    Returns
+    -------
+    resp : ndarray of shape (n_samples, n_components)
     """
     priors, means, covariances = _check_gmm(priors, means, covariances)
     i = _check_idx("in_idx", in_idx, means.shape[1])
     x = _check_x(x, i.size)
-    chol = _cholesky(covariances[:, i[:, None], i[None, :]], "covariances[in_idx, in_idx]")
-    return np.exp(_log_resp(priors, means[:, i], chol, x))
-
-
-def _cholesky(S, name):
-    try:
-        return np.linalg.cholesky(S)
-    except np.linalg.LinAlgError as exc:
-        raise ValueError(f"{name}: not positive definite ({exc})") from exc
+    chol = gaussian.cholesky(covariances[:, i[:, None], i[None, :]], "covariances[in_idx, in_idx]")
+    return gaussian.responsibilities(x, priors, means[:, i], chol)
 
 
 def condition(priors, means, covariances, x, in_idx, out_idx=None, total=True):
@@ -136,21 +133,29 @@ def condition(priors, means, covariances, x, in_idx, out_idx=None, total=True):
 
     Parameters
     ----------
-    priors, means, covariances : a full-covariance GMM over D dimensions, shapes (K,), (K, D),
-        (K, D, D).
-    x : (n, len(in_idx)) values of the conditioning dimensions; with one input dimension a (n,)
-        array (or a scalar) is n queries.
-    in_idx : indices of the conditioning dimensions.
-    out_idx : indices of the output dimensions (default: all the others, in order).
-    total : True (default) -> the law of total covariance
-        sum_k h_k (C_k + m_k m_k^T) - mu mu^T, i.e. the covariance of the conditional mixture (what
-        gmr's ``condition().to_mvn()`` gives); False -> the paper's eq. 12, sum_k h_k C_k, which
-        leaves out the spread of the component means (see the module docstring).
+    priors : ndarray of shape (n_components,)
+    means : ndarray of shape (n_components, n_dims)
+    covariances : ndarray of shape (n_components, n_dims, n_dims)
+        A full-covariance GMM over n_dims dimensions.
+    x : ndarray of shape (n_samples, len(in_idx))
+        Values of the conditioning dimensions; with one input dimension an (n_samples,) array
+        (or a scalar) is n_samples queries.
+    in_idx : sequence of int
+        Indices of the conditioning dimensions.
+    out_idx : sequence of int, optional
+        Indices of the output dimensions (default: all the others, in order).
+    total : bool, default=True
+        True -> the law of total covariance sum_k h_k (C_k + m_k m_k^T) - mu mu^T, i.e. the
+        covariance of the conditional mixture (what gmr's ``condition().to_mvn()`` gives);
+        False -> the paper's eq. 12, sum_k h_k C_k, which leaves out the spread of the component
+        means (see the module docstring).
 
     Returns
     -------
-    mean : (n, d_out) conditional expectation sum_k h_k m_k(x) (eq. 7 / the GMR of eq. 5).
-    cov : (n, d_out, d_out) conditional covariance.
+    mean : ndarray of shape (n_samples, len(out_idx))
+        Conditional expectation sum_k h_k m_k(x) (eq. 7 / the GMR of eq. 5).
+    cov : ndarray of shape (n_samples, len(out_idx), len(out_idx))
+        Conditional covariance.
     """
     priors, means, covariances = _check_gmm(priors, means, covariances)
     D = means.shape[1]
@@ -164,17 +169,32 @@ def condition(priors, means, covariances, x, in_idx, out_idx=None, total=True):
         if np.intersect1d(i, o).size:
             raise ValueError(f"out_idx: overlaps in_idx at {np.intersect1d(i, o).tolist()}")
     x = _check_x(x, i.size)
+    return _mix(priors, means, _conditionals(means, covariances, i, o), x, i, o, total)
 
-    S_ii = covariances[:, i[:, None], i[None, :]]                          # (K, di, di)
-    S_oi = covariances[:, o[:, None], i[None, :]]                          # (K, do, di)
-    S_oo = covariances[:, o[:, None], o[None, :]]                          # (K, do, do)
-    chol = _cholesky(S_ii, "covariances[in_idx, in_idx]")
-    # regression matrices A_k = S_oi S_ii^-1 (solve S_ii A^T = S_io) and conditional covariances
-    A = np.swapaxes(np.linalg.solve(S_ii, np.swapaxes(S_oi, 1, 2)), 1, 2)  # (K, do, di)
-    C = S_oo - A @ np.swapaxes(S_oi, 1, 2)                                 # (K, do, do)
-    C = 0.5 * (C + np.swapaxes(C, 1, 2))
 
-    h = np.exp(_log_resp(priors, means[:, i], chol, x))                    # (n, K)
+def _conditionals(means, covariances, i, o):
+    """What the queries do not change, per component: the Cholesky factors of the input
+    marginals (K, di, di) and, by gmr, the regression matrices A_k = S_oi S_ii^-1 (K, do, di) and
+    the conditional covariances C_k = S_oo - A_k S_io (K, do, do)."""
+    from gmr.mvn import regression_coefficients
+
+    chol = gaussian.cholesky(covariances[:, i[:, None], i[None, :]], "covariances[in_idx, in_idx]")
+    rest = np.setdiff1d(np.arange(means.shape[1]), i)  # gmr's outputs: the other dimensions, ascending
+    pos = np.searchsorted(rest, o)
+    K = means.shape[0]
+    A = np.empty((K, o.size, i.size))
+    C = np.empty((K, o.size, o.size))
+    for k in range(K):
+        A[k] = regression_coefficients(covariances[k], rest, i)[pos]
+        _, Ck = MVN(mean=means[k], covariance=covariances[k]).predict(i, means[k, i][None])
+        C[k] = Ck[np.ix_(pos, pos)]
+    return chol, A, 0.5 * (C + np.swapaxes(C, 1, 2))
+
+
+def _mix(priors, means, conditionals, x, i, o, total):
+    """Mean (n, do) and covariance (n, do, do) of the conditional mixture at queries x (n, di)."""
+    chol, A, C = conditionals
+    h = gaussian.responsibilities(x, priors, means[:, i], chol)            # (n, K)
     diff = x[:, None, :] - means[None, :, i]                               # (n, K, di)
     m = means[None, :, o] + np.einsum("koi,nki->nko", A, diff)             # (n, K, do)
     mean = np.einsum("nk,nko->no", h, m)
@@ -186,25 +206,43 @@ def condition(priors, means, covariances, x, in_idx, out_idx=None, total=True):
 
 
 # ---------------------------------------------------------------------- estimator
-class CoupledGMR:
+class CoupledGMR(JsonModel, BaseEstimator):
     """p(xi_cp, phi(xi)) as a GMM (EM), with phi(xi) = ||xi - target||; GMR gives E[xi_cp | phi]
     (eq. 7) and the conditional covariance (eq. 12, law-of-total-covariance form, see the module
     docstring), so a k-sigma band comes out.
 
     Parameters
     ----------
-    n_components : number of Gaussians K.
-    reg_covar : added to the covariance diagonals during EM, in standardised units (default 1e-6).
-    random_state : seed of the EM's k-means initialisation (int for reproducible fits).
-    max_iter : maximum EM iterations per initialisation (default 500).
-    n_init : number of EM initialisations, the best likelihood is kept (default 1).
+    n_components : int, default=3
+        Number of Gaussians K.
+    reg_covar : float, default=1e-6
+        Added to the covariance diagonals during EM, in standardised units.
+    random_state : int, RandomState instance or None, default=None
+        Seed of the EM's k-means initialisation (int for reproducible fits).
+    max_iter : int, default=500
+        Maximum EM iterations per initialisation.
+    n_init : int, default=1
+        Number of EM initialisations, the best likelihood is kept.
 
-    Fitted attributes
-    -----------------
-    priors_ (K,), means_ (K, 1 + d_cp), covariances_ (K, 1 + d_cp, 1 + d_cp) -- column 0 is phi,
-    columns 1: are xi_cp, original units; target_ (d,); n_features_in_ = d (state dimension);
-    n_outputs_ = d_cp; progress_range_ (min, max) of the training phi; converged_, n_iter_ (EM).
+    Attributes
+    ----------
+    priors_ : ndarray of shape (n_components,)
+    means_ : ndarray of shape (n_components, 1 + n_outputs)
+        Column 0 is phi, columns 1: are xi_cp, original units.
+    covariances_ : ndarray of shape (n_components, 1 + n_outputs, 1 + n_outputs)
+    target_ : ndarray of shape (n_dims,)
+        xi* of phi = ||xi - xi*||.
+    n_features_in_ : int
+        n_dims, the state dimension.
+    n_outputs_ : int
+        n_outputs, the coupled state's dimension.
+    progress_range_ : tuple of float
+        (min, max) of the training phi.
+    converged_, n_iter_ : bool, int
+        The EM run.
     """
+
+    _fitted_attributes = ("priors_", "means_", "covariances_", "target_")
 
     def __init__(self, n_components=3, reg_covar=1e-6, random_state=None, max_iter=500, n_init=1):
         self.n_components = n_components
@@ -240,28 +278,37 @@ class CoupledGMR:
         return out
 
     def _check_params(self):
-        K = self.n_components
-        if isinstance(K, bool) or not isinstance(K, (int, np.integer)) or K < 1:
-            raise ValueError(f"n_components: expected a positive integer, got {K!r}")
-        if not (np.isfinite(self.reg_covar) and self.reg_covar >= 0):
-            raise ValueError(f"reg_covar: expected a non-negative float, got {self.reg_covar!r}")
-        for p in ("max_iter", "n_init"):
-            v = getattr(self, p)
-            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
-                raise ValueError(f"{p}: expected a positive integer, got {v!r}")
+        check_int("n_components", self.n_components)
+        check_float("reg_covar", self.reg_covar)
+        check_random_state("random_state", self.random_state)
+        check_int("max_iter", self.max_iter)
+        check_int("n_init", self.n_init)
 
-    def _check_fitted(self):
-        if not hasattr(self, "priors_"):
-            raise NotFittedError("CoupledGMR: not fitted, call fit() or load() first")
+    def _check_loaded(self):
+        _check_gmm(self.priors_, self.means_, self.covariances_)
 
     # ------------------------------------------------------------------ fit
     def fit(self, states, coupled, target=None) -> "CoupledGMR":
         """Fit the joint GMM of [phi, xi_cp].
 
-        states : list of (T_n, d) arrays, the dynamical system's state per demonstration (in its
-            reference frame); a single (T, d) array is one demonstration.
-        coupled : list of (T_n, d_cp) arrays, the coupled state at the same time steps.
-        target : (d,) target xi*; None -> mean of the demonstrations' final states (eq. 8).
+        Parameters
+        ----------
+        states : list of ndarray of shape (n_steps_i, n_dims)
+            The dynamical system's state per demonstration (in its reference frame); a single
+            ndarray of shape (n_steps, n_dims) is one demonstration.
+        coupled : list of ndarray of shape (n_steps_i, n_outputs)
+            The coupled state at the same time steps (an (n_steps_i,) array is a scalar signal).
+        target : ndarray of shape (n_dims,), optional
+            The target xi*; None -> the mean of the demonstrations' final states (eq. 8).
+
+        Returns
+        -------
+        self : CoupledGMR
+
+        Raises
+        ------
+        ValueError
+            A hyper-parameter or an input is invalid (the message starts with its name).
         """
         self._check_params()
         S = self._as_list("states", states)
@@ -323,14 +370,49 @@ class CoupledGMR:
         return p
 
     def predict(self, progress, return_cov=False):
-        """E[xi_cp | phi] for progress phi (n,) -> mean (n, d_cp) [, cov (n, d_cp, d_cp)]."""
+        """E[xi_cp | phi] and optionally the conditional covariance.
+
+        Parameters
+        ----------
+        progress : ndarray of shape (n_samples,)
+            phi = ||xi - target_|| (>= 0); an (n_samples, 1) array or a scalar is accepted.
+        return_cov : bool, default=False
+
+        Returns
+        -------
+        mean : ndarray of shape (n_samples, n_outputs)
+        cov : ndarray of shape (n_samples, n_outputs, n_outputs)
+            Only with ``return_cov``.
+        """
         self._check_fitted()
         p = self._progress(progress)
-        mean, cov = condition(self.priors_, self.means_, self.covariances_, p[:, None], [0])
+        out = np.arange(1, self.means_.shape[1])  # columns 1: are xi_cp, given column 0 (phi)
+        mean, cov = _mix(self.priors_, self.means_, self._conditionals(), p[:, None], _IN, out, total=True)
         return (mean, cov) if return_cov else mean
 
+    def _conditionals(self):
+        """_conditionals of the fitted GMM given phi, computed once per fitted (or loaded) model
+        (the cache holds the arrays it was computed from: assigning new ones recomputes it)."""
+        arrays = (self.priors_, self.means_, self.covariances_)
+        cache = getattr(self, "_cache", None)
+        if cache is None or any(a is not b for a, b in zip(cache[0], arrays)):
+            priors, means, covariances = _check_gmm(*arrays)
+            out = np.arange(1, means.shape[1])
+            cache = self._cache = (arrays, _conditionals(means, covariances, _IN, out))  # not saved
+        return cache[1]
+
     def progress(self, state):
-        """phi = ||state - target_|| for (n, d) states -> (n,); a (d,) state -> (1,)."""
+        """phi = ||state - target_||.
+
+        Parameters
+        ----------
+        state : ndarray of shape (n_samples, n_dims) or (n_dims,)
+
+        Returns
+        -------
+        phi : ndarray of shape (n_samples,)
+            (1,) for a single (n_dims,) state.
+        """
         self._check_fitted()
         d = self.n_features_in_
         s = np.asarray(state, float)
@@ -346,8 +428,17 @@ class CoupledGMR:
     def infer(self, state, return_cov=False):
         """Coupled state inference from the DS state: predict(||state - target_||).
 
-        state (n, d) -> as predict, mean (n, d_cp) [, cov (n, d_cp, d_cp)]; a single state (d,)
-        -> mean (d_cp,) [, cov (d_cp, d_cp)] (convenient inside a control loop).
+        Parameters
+        ----------
+        state : ndarray of shape (n_samples, n_dims) or (n_dims,)
+        return_cov : bool, default=False
+
+        Returns
+        -------
+        mean : ndarray of shape (n_samples, n_outputs), or (n_outputs,) for one (n_dims,) state
+            (convenient inside a control loop).
+        cov : ndarray of shape (n_samples, n_outputs, n_outputs) or (n_outputs, n_outputs)
+            Only with ``return_cov``.
         """
         single = np.ndim(state) == 1
         out = self.predict(self.progress(state), return_cov=return_cov)
@@ -356,51 +447,22 @@ class CoupledGMR:
         return (out[0][0], out[1][0]) if return_cov else out[0]
 
     def band(self, progress, k=3.0):
-        """Allowed band (lower, upper) = mean -/+ k sqrt(diag(cov)), each (n, d_cp)."""
+        """Allowed band mean -/+ k sqrt(diag(cov)) (section VI.B).
+
+        Parameters
+        ----------
+        progress : ndarray of shape (n_samples,)
+            phi values, as for ``predict``.
+        k : float, default=3.0
+            Number of standard deviations.
+
+        Returns
+        -------
+        lower, upper : ndarray of shape (n_samples, n_outputs)
+        """
+        self._check_fitted()
         if not (np.isfinite(k) and k >= 0):
             raise ValueError(f"k: expected a non-negative number of standard deviations, got {k!r}")
         mean, cov = self.predict(progress, return_cov=True)
         sd = np.sqrt(np.clip(np.diagonal(cov, axis1=1, axis2=2), 0.0, None))
         return mean - k * sd, mean + k * sd
-
-    # ------------------------------------------------------------------ persistence (JSON)
-    _PARAMS = ("n_components", "reg_covar", "max_iter", "n_init")
-    _FITTED = ("priors_", "means_", "covariances_", "target_")
-
-    def save(self, path) -> None:
-        """Write parameters and fitted model as JSON (floats as lists; repr floats round-trip
-        exactly)."""
-        self._check_fitted()
-        rs = self.random_state
-        if rs is not None and not isinstance(rs, (int, np.integer)):
-            rs = None  # a RandomState / Generator cannot be serialised; the fitted model is kept
-        doc = {"format": _FORMAT,
-               "params": {p: (float(v) if p == "reg_covar" else int(v))
-                          for p in self._PARAMS for v in [getattr(self, p)]},
-               "random_state": None if rs is None else int(rs),
-               "fitted": {a: np.asarray(getattr(self, a)).tolist() for a in self._FITTED},
-               "n_features_in_": int(self.n_features_in_),
-               "n_outputs_": int(self.n_outputs_),
-               "progress_range_": list(self.progress_range_),
-               "converged_": bool(self.converged_),
-               "n_iter_": int(self.n_iter_)}
-        Path(path).write_text(json.dumps(doc))
-
-    @classmethod
-    def load(cls, path) -> "CoupledGMR":
-        try:
-            doc = json.loads(Path(path).read_text())
-        except json.JSONDecodeError as exc:
-            raise ValueError(f"path: {path} is not JSON ({exc})") from exc
-        if not isinstance(doc, dict) or doc.get("format") != _FORMAT:
-            raise ValueError(f"path: {path} is not a saved CoupledGMR model (format {_FORMAT})")
-        m = cls(random_state=doc["random_state"], **doc["params"])
-        for a in cls._FITTED:
-            setattr(m, a, np.asarray(doc["fitted"][a], float))
-        _check_gmm(m.priors_, m.means_, m.covariances_)
-        m.n_features_in_ = int(doc["n_features_in_"])
-        m.n_outputs_ = int(doc["n_outputs_"])
-        m.progress_range_ = tuple(float(v) for v in doc["progress_range_"])
-        m.converged_ = bool(doc["converged_"])
-        m.n_iter_ = int(doc["n_iter_"])
-        return m

@@ -40,17 +40,24 @@ Design choices
   ...) can only be approximated.
 * For objective "mse" the conditional covariances Sigma^xdot - A Sigma^x A^T (not used by the
   regression) are set after the fit to the responsibility-weighted residual covariances.
+* Estimator contract: scikit-learn's (``get_params`` / ``set_params`` / ``clone``; hyper-parameters
+  are checked in ``fit``; ``NotFittedError`` before it); JSON persistence by
+  ``workbench.learn.persist`` (format tag ``workbench.SEDS/1``); the Gaussian log-densities and
+  responsibilities come from ``workbench.learn.gaussian``.
 """
 
 from __future__ import annotations
 
-import json
 import time
-from pathlib import Path
 
 import numpy as np
 from scipy.optimize import minimize
 from scipy.special import logsumexp
+from sklearn.base import BaseEstimator
+
+from workbench.learn._checks import check_choice, check_float, check_int, check_random_state
+from workbench.learn.gaussian import cholesky, log_gaussian, log_gaussian_residuals, log_normalize, log_priors
+from workbench.learn.persist import JsonModel
 
 _OBJECTIVES = ("mse", "likelihood")
 
@@ -59,29 +66,59 @@ def _tril_idx(d: int, strict: bool = False):
     return np.tril_indices(d, -1 if strict else 0)
 
 
-class SEDS:
-    """SEDS dynamical system learner (see module docstring).
+class SEDS(JsonModel, BaseEstimator):
+    """SEDS dynamical system learner (see the module docstring): xdot = f(x), globally
+    asymptotically stable at the target x*.
 
     Parameters
     ----------
-    n_components : number of Gaussians K.
-    objective : "mse" (default) or "likelihood".
-    random_state : seed for the EM initialisation.
-    max_iter : maximum L-BFGS-B iterations (default 300).
-    tol : L-BFGS-B ``ftol`` relative tolerance on the objective (default 1e-7).
-    eps : margin of negative definiteness, A_k + A_k^T <= -2 eps I in scaled units (positions and
-        velocities divided by their RMS; default 0.1). It is a guaranteed minimum contraction rate
-        of |x - x*| (eps * v_rms / x_rms per second): with a tiny margin, mostly rotational
+    n_components : int, default=3
+        Number of Gaussians K.
+    objective : {"mse", "likelihood"}, default="mse"
+    random_state : int, RandomState instance or None, default=None
+        Seed of the EM initialisation.
+    max_iter : int, default=300
+        Maximum L-BFGS-B iterations.
+    tol : float, default=1e-7
+        L-BFGS-B ``ftol`` relative tolerance on the objective.
+    eps : float, default=0.1
+        Margin of negative definiteness, A_k + A_k^T <= -2 eps I in scaled units (positions and
+        velocities divided by their RMS). It is a guaranteed minimum contraction rate of
+        |x - x*| (eps * v_rms / x_rms per second): with a tiny margin, mostly rotational
         components far from the data make the (still stable) system converge very slowly.
-    min_std : lower bound of the Cholesky diagonals of Sigma^x and C, in scaled units (default 1e-2).
-    em_max_iter : EM iterations of the initialisation (default 100).
-    reg_covar : sklearn GaussianMixture ``reg_covar`` in scaled units (default 1e-4).
-    reg_A : weight of the ridge penalty reg_A * sum_k |A_k|_F^2 / K (scaled units) added to either
-        objective (default 1e-3); it keeps narrow components from taking extreme gains that do not
-        generalise to held-out demonstrations.
+    min_std : float, default=1e-2
+        Lower bound of the Cholesky diagonals of Sigma^x and C, in scaled units.
+    em_max_iter : int, default=100
+        EM iterations of the initialisation.
+    reg_covar : float, default=1e-4
+        sklearn GaussianMixture ``reg_covar`` in scaled units.
+    reg_A : float, default=1e-3
+        Weight of the ridge penalty reg_A * sum_k |A_k|_F^2 / K (scaled units) added to either
+        objective; it keeps narrow components from taking extreme gains that do not generalise
+        to held-out demonstrations.
+
+    Attributes
+    ----------
+    priors_ : ndarray of shape (n_components,)
+    means_ : ndarray of shape (n_components, 2 * n_dims)
+        Means of [x; xdot], original units.
+    covariances_ : ndarray of shape (n_components, 2 * n_dims, 2 * n_dims)
+    A_ : ndarray of shape (n_components, n_dims, n_dims)
+        The components' linear systems (A_k + A_k^T negative definite).
+    target_ : ndarray of shape (n_dims,)
+        The attractor x*.
+    n_features_in_ : int
+        n_dims.
+    d_, K_ : int
+        n_dims and n_components.
+    n_iter_, converged_, objective_value_, initial_objective_value_, fit_time_
+        The L-BFGS-B run: iterations, success, final and initial objective (scaled units), wall
+        clock seconds of ``fit``.
     """
 
-    def __init__(self, n_components: int, objective: str = "mse", random_state=None,
+    _fitted_attributes = ("priors_", "means_", "covariances_", "A_", "target_")
+
+    def __init__(self, n_components: int = 3, objective: str = "mse", random_state=None,
                  max_iter: int = 300, tol: float = 1e-7, eps: float = 0.1,
                  min_std: float = 1e-2, em_max_iter: int = 100, reg_covar: float = 1e-4,
                  reg_A: float = 1e-3):
@@ -117,13 +154,42 @@ class SEDS:
         return out
 
     def _check_params(self):
-        if self.objective not in _OBJECTIVES:
-            raise ValueError(f"objective: expected one of {_OBJECTIVES}, got {self.objective!r}")
-        if int(self.n_components) != self.n_components or self.n_components < 1:
-            raise ValueError(f"n_components: expected a positive integer, got {self.n_components!r}")
+        check_int("n_components", self.n_components)
+        check_choice("objective", self.objective, _OBJECTIVES)
+        check_random_state("random_state", self.random_state)
+        check_int("max_iter", self.max_iter)
+        check_float("tol", self.tol)
+        check_float("eps", self.eps, strict=True)
+        check_float("min_std", self.min_std, strict=True)
+        check_int("em_max_iter", self.em_max_iter)
+        check_float("reg_covar", self.reg_covar)
+        check_float("reg_A", self.reg_A)
 
     # ------------------------------------------------------------------ fit
     def fit(self, trajectories, velocities=None, dt=None, target=None) -> "SEDS":
+        """Fit the stable dynamical system to demonstrations.
+
+        Parameters
+        ----------
+        trajectories : list of ndarray of shape (n_steps_i, n_dims)
+            Positions per demonstration (a single ndarray of shape (n_steps, n_dims) is one
+            demonstration).
+        velocities : list of ndarray of shape (n_steps_i, n_dims), optional
+            Velocities at the same points; None -> finite differences with ``dt``.
+        dt : float, optional
+            Time step of the trajectories, required when ``velocities`` is None.
+        target : ndarray of shape (n_dims,), optional
+            The attractor x*; None -> the mean of the demonstrations' last points.
+
+        Returns
+        -------
+        self : SEDS
+
+        Raises
+        ------
+        ValueError
+            A hyper-parameter or an input is invalid (the message starts with its name).
+        """
         self._check_params()
         t0 = time.perf_counter()
         trajs = self._as_list("trajectories", trajectories)
@@ -304,17 +370,6 @@ class SEDS:
 
     # ------------------------------------------------------------------ objectives
     @staticmethod
-    def _log_gauss(X, mu, L):
-        """log N(x_n; mu_k, L_k L_k^T) -> (N, K) and the whitened residuals z (K, N, d)."""
-        d = X.shape[1]
-        U = X[None, :, :] - mu[:, None, :]                      # (K, N, d)
-        Linv = np.linalg.inv(L)                                  # (K, d, d), lower
-        Z = np.einsum("kij,knj->kni", Linv, U)
-        logdet = np.sum(np.log(np.diagonal(L, axis1=1, axis2=2)), axis=1)
-        ll = -0.5 * np.sum(Z ** 2, axis=2) - logdet[:, None] - 0.5 * d * np.log(2 * np.pi)
-        return ll.T, Z, Linv
-
-    @staticmethod
     def _grad_gauss(E, Z, Linv):
         """Given E (N, K) = dF/dlogN_nk, return dF/dmu (K, d) and dF/dL (K, d, d, lower)."""
         Ek = E.T                                                 # (K, N)
@@ -337,10 +392,9 @@ class SEDS:
     def _mse(self, theta, X, V):
         w, mu, L, M, A, _ = self._unpack(theta)
         N = X.shape[0]
-        lg, Z, Linv = self._log_gauss(X, mu, L)
+        lg, Z, Linv = log_gaussian(X, mu, L)                    # (N, K), (K, N, d), (K, d, d)
         lw = w - logsumexp(w)
-        l = lg + lw
-        H = np.exp(l - logsumexp(l, axis=1, keepdims=True))     # (N, K)
+        H = np.exp(log_normalize(lg + lw)[0])                    # (N, K)
         Y = np.einsum("kij,nj->nki", A, X)                       # (N, K, d)
         P = np.einsum("nk,nki->ni", H, Y)
         R = P - V
@@ -355,18 +409,13 @@ class SEDS:
     def _nll(self, theta, X, V):
         w, mu, L, M, A, C = self._unpack(theta)
         N = X.shape[0]
-        lgx, Zx, Lxinv = self._log_gauss(X, mu, L)
+        lgx, Zx, Lxinv = log_gaussian(X, mu, L)
         AX = np.einsum("kij,nj->kni", A, X)                      # predicted means of xdot
-        Cinv = np.linalg.inv(C)
-        Zv = np.einsum("kij,knj->kni", Cinv, V[None] - AX)
-        d = X.shape[1]
-        logdetC = np.sum(np.log(np.diagonal(C, axis1=1, axis2=2)), axis=1)
-        lgv = (-0.5 * np.sum(Zv ** 2, axis=2) - logdetC[:, None] - 0.5 * d * np.log(2 * np.pi)).T
+        lgv, Zv, Cinv = log_gaussian_residuals(V[None] - AX, C)  # log N(v; A x, C)
         lw = w - logsumexp(w)
-        l = lgx + lgv + lw
-        lse = logsumexp(l, axis=1, keepdims=True)
+        log_resp, lse = log_normalize(lgx + lgv + lw)
         f = -float(np.mean(lse))
-        Gam = np.exp(l - lse)
+        Gam = np.exp(log_resp)
         E = -Gam / N
         gw = E.sum(0) - np.exp(lw) * E.sum()
         gmu, gL = self._grad_gauss(E, Zx, Lxinv)
@@ -398,9 +447,8 @@ class SEDS:
         w, mu, L, M, A, C = self._unpack(theta)
         d, K = self.d_, self.K_
         if C is None:  # mse: conditional covariances are not optimised; use weighted residuals
-            lg, _, _ = self._log_gauss(Xs, mu, L)
-            l = lg + w
-            H = np.exp(l - logsumexp(l, axis=1, keepdims=True))
+            lg, _, _ = log_gaussian(Xs, mu, L)
+            H = np.exp(log_normalize(lg + w)[0])
             Cc = []
             for k in range(K):
                 R = Vs - Xs @ A[k].T
@@ -426,32 +474,72 @@ class SEDS:
         self.target_ = np.asarray(target, float)
         self.n_features_in_ = d
 
-    def _check_fitted(self):
-        if not hasattr(self, "A_"):
-            raise RuntimeError("SEDS: call fit() or load() first")
+    def _check_loaded(self):
+        K, d = self.A_.shape[0], self.target_.shape[0]
+        if (self.A_.shape != (K, d, d) or self.priors_.shape != (K,) or self.means_.shape != (K, 2 * d)
+                or self.covariances_.shape != (K, 2 * d, 2 * d)):
+            raise ValueError(f"shapes of priors_ {self.priors_.shape}, means_ {self.means_.shape}, "
+                             f"covariances_ {self.covariances_.shape}, A_ {self.A_.shape} and target_ "
+                             f"{self.target_.shape} do not agree")
 
     def responsibilities(self, X) -> np.ndarray:
-        """h_k(x) for X (n, d) -> (n, K)."""
+        """The components' weights h_k(x).
+
+        Parameters
+        ----------
+        X : ndarray of shape (n_samples, n_dims)
+
+        Returns
+        -------
+        resp : ndarray of shape (n_samples, n_components)
+            Rows sum to 1.
+        """
         self._check_fitted()
         X = np.atleast_2d(np.asarray(X, float))
         d = self.target_.shape[0]
         if X.shape[1] != d:
             raise ValueError(f"X: expected {d} columns, got {X.shape[1]}")
-        L = np.linalg.cholesky(self.covariances_[:, :d, :d])
-        lg, _, _ = self._log_gauss(X, self.means_[:, :d], L)
-        l = lg + np.log(self.priors_)
-        return np.exp(l - logsumexp(l, axis=1, keepdims=True))
+        L = cholesky(self.covariances_[:, :d, :d], "covariances_")
+        lg, _, _ = log_gaussian(X, self.means_[:, :d], L)
+        return np.exp(log_normalize(lg + log_priors(self.priors_))[0])
 
     def predict(self, X) -> np.ndarray:
-        """Velocities xdot = sum_k h_k(x) A_k (x - x*) for X (n, d)."""
+        """Velocities xdot = sum_k h_k(x) A_k (x - x*).
+
+        Parameters
+        ----------
+        X : ndarray of shape (n_samples, n_dims)
+            Positions (a (n_dims,) array is one position).
+
+        Returns
+        -------
+        xdot : ndarray of shape (n_samples, n_dims)
+        """
+        self._check_fitted()
         X = np.atleast_2d(np.asarray(X, float))
         H = self.responsibilities(X)
         Y = np.einsum("kij,nj->nki", self.A_, X - self.target_)
         return np.einsum("nk,nki->ni", H, Y)
 
     def rollout(self, x0, dt: float, n_steps: int) -> np.ndarray:
-        """Explicit Euler from x0 (d,) -> (n_steps + 1, d); x0 (m, d) -> (n_steps + 1, m, d)."""
+        """Integrate xdot = f(x) by explicit Euler.
+
+        Parameters
+        ----------
+        x0 : ndarray of shape (n_dims,) or (n_starts, n_dims)
+            Start position(s).
+        dt : float
+            Time step.
+        n_steps : int
+            Number of Euler steps.
+
+        Returns
+        -------
+        path : ndarray of shape (n_steps + 1, n_dims) or (n_steps + 1, n_starts, n_dims)
+            The start followed by the n_steps positions (the shape follows ``x0``).
+        """
         self._check_fitted()
+        n_steps = check_int("n_steps", n_steps, minimum=0)
         x0 = np.asarray(x0, float)
         single = x0.ndim == 1
         x = np.atleast_2d(x0).copy()
@@ -463,7 +551,8 @@ class SEDS:
         return out[:, 0] if single else out
 
     def is_stable(self, atol: float = 1e-9) -> bool:
-        """Every A_k + A_k^T negative definite and b_k = mu_k^xdot - A_k mu_k^x = -A_k x*."""
+        """Whether the fitted model meets the SEDS stability conditions: every A_k + A_k^T
+        negative definite and b_k = mu_k^xdot - A_k mu_k^x = -A_k x* (relative tolerance ``atol``)."""
         self._check_fitted()
         d = self.target_.shape[0]
         for k in range(self.A_.shape[0]):
@@ -475,33 +564,3 @@ class SEDS:
             if not np.allclose(b, -A @ self.target_, atol=atol * scale, rtol=0):
                 return False
         return True
-
-    # ------------------------------------------------------------------ persistence (JSON)
-    _PARAMS = ("n_components", "objective", "random_state", "max_iter", "tol", "eps", "min_std",
-               "em_max_iter", "reg_covar", "reg_A")
-    _FITTED = ("priors_", "means_", "covariances_", "A_", "target_")
-
-    def save(self, path) -> None:
-        self._check_fitted()
-        rs = self.random_state
-        if rs is not None and not isinstance(rs, (int, np.integer)):
-            rs = None  # a RandomState object cannot be serialised; keep the fitted model only
-        doc = {"format": "workbench.seds/1",
-               "params": {p: getattr(self, p) for p in self._PARAMS if p != "random_state"},
-               "random_state": None if rs is None else int(rs),
-               "fitted": {a: np.asarray(getattr(self, a)).tolist() for a in self._FITTED},
-               "n_iter_": self.n_iter_}
-        Path(path).write_text(json.dumps(doc))
-
-    @classmethod
-    def load(cls, path) -> "SEDS":
-        doc = json.loads(Path(path).read_text())
-        if doc.get("format") != "workbench.seds/1":
-            raise ValueError(f"path: {path} is not a saved SEDS model")
-        m = cls(random_state=doc["random_state"], **doc["params"])
-        for a in cls._FITTED:
-            setattr(m, a, np.asarray(doc["fitted"][a], float))
-        m.n_iter_ = doc["n_iter_"]
-        m.d_, m.K_ = m.target_.shape[0], m.A_.shape[0]
-        m.n_features_in_ = m.d_
-        return m

@@ -7,7 +7,7 @@ the writer process (which imports this package) stays light.
 
 def __getattr__(name: str):
     if name == "Recording":
-        from .reader import Recording
+        from workbench.record.reader import Recording  # deferred: keeps the writer process's imports light
 
         return Recording
     raise AttributeError(name)

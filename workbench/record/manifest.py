@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import datetime
 import importlib.metadata
+import json
 import platform
 import subprocess
 from pathlib import Path
@@ -36,8 +37,6 @@ def git_revision() -> str:
 
 def build_manifest(config_yaml: str, seed: int, demo: int, experiment: str) -> dict[str, str]:
     """MCAP metadata values are strings: nested parts are YAML/JSON text."""
-    import json
-
     return {
         "experiment": experiment,
         "seed": str(seed),

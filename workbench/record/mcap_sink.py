@@ -8,7 +8,7 @@ import os
 from mcap.writer import CompressionType, Writer
 from mcap_protobuf.schema import build_file_descriptor_set
 
-from .topics import spec_for
+from workbench.record.topics import spec_for
 
 
 class _WriteThrough:

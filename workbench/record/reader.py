@@ -15,8 +15,8 @@ from mcap.exceptions import McapError
 from mcap.reader import make_reader
 from mcap_protobuf.decoder import DecoderFactory
 
-from ..errors import RecordingError
-from .topics import spec_for
+from workbench.errors import RecordingError
+from workbench.record.topics import TopicSpec, spec_or_fallback
 
 
 def decode_image(data: bytes) -> np.ndarray:
@@ -128,13 +128,19 @@ class Recording:
         raise RecordingError(f"{self.path}: no attachment named {name!r}")
 
     # -- messages ------------------------------------------------------------------------------
+    def spec(self, topic: str) -> TopicSpec:
+        """The topic's spec in the topic table; a JSON topic in no installed table (a recording of
+        an experiment that is not installed) gets a plain JSON spec under its recorded schema name."""
+        info = self.topics.get(topic)
+        return spec_or_fallback(topic, info.encoding if info else "", info.schema if info else "")
+
     def messages(self, topic: str) -> Iterator[Message]:
         if topic not in self.topics:
             raise RecordingError(f"{self.path}: no topic {topic!r}; it has: {', '.join(self.topics)}")
         return self._messages(topic)
 
     def _messages(self, topic: str) -> Iterator[Message]:
-        kind = spec_for(topic).kind
+        kind = self.spec(topic).kind
         for schema, channel, msg in self._reader.iter_messages(topics=[topic]):
             if channel.message_encoding == "json":
                 decoded = json.loads(msg.data)
@@ -147,7 +153,7 @@ class Recording:
     def table(self, topic: str) -> pd.DataFrame:
         """Numeric fields of every message of a topic, indexed by sim time (s); plus ``step``."""
         messages = self.messages(topic)
-        kind = spec_for(topic).kind
+        kind = self.spec(topic).kind
         rows, index = [], []
         for m in messages:
             rows.append({"step": m.step, **kind.rows(m.payload)})

@@ -7,7 +7,6 @@ closed with ``outcome: interrupted`` and both files are finalized with every ste
 
 from __future__ import annotations
 
-import json
 import signal
 import threading
 from contextlib import contextmanager
@@ -17,12 +16,12 @@ import numpy as np
 from omegaconf import OmegaConf
 from tqdm import tqdm
 
-from ..cell import Cell
-from ..demo import DemoFailed, demonstrator
-from ..errors import ConfigError
-from ..units import M_PER_UNIT, N_PER_UNIT, NM_PER_UNIT, NS_PER_S
-from .manifest import build_manifest
-from .writer import Writer
+from workbench.cell import Cell
+from workbench.errors import ConfigError, DemoFailed
+from workbench.record.manifest import build_manifest
+from workbench.record.rundir import RunDir
+from workbench.record.writer import Writer
+from workbench.units import M_PER_UNIT, N_PER_UNIT, NM_PER_UNIT, NS_PER_S
 
 
 def _period(rate: float, dt: float, key: str) -> int:
@@ -143,14 +142,16 @@ def stop_between_steps():
             signal.signal(s, h)
 
 
-def record_demo(cfg, demo: int, stem: Path, writer: Writer, progress=None,
-                stop: StopRequest | None = None, teacher=None, live: str = "") -> dict:
+def record_demo(cfg, demo: int, stem: Path, writer: Writer, teacher, progress=None,
+                stop: StopRequest | None = None, live: str = "") -> dict:
     """Record one demonstration to ``stem``.mcap and ``stem``.rrd; returns its summary.
-    ``teacher``: (cell config, teacher factory) instead of the config's demonstrator; ``live``: a
-    Rerun gRPC URL the .rrd's stream also goes to."""
+
+    ``teacher``: (cell config, factory ``make(cell, rng, stem)``) of the teacher, whose
+    ``run(tick, phase, emit)`` returns the demo's result (``outcome`` success by default);
+    ``live``: a Rerun gRPC URL the .rrd's stream also goes to."""
     seed = int(cfg.seed)
     config_yaml = OmegaConf.to_yaml(cfg, resolve=True)
-    cell_cfg, make_teacher = teacher or demonstrator(cfg, demo)
+    cell_cfg, make_teacher = teacher
     cell = Cell(cfg.physics, cell_cfg, seed=int(np.random.default_rng([seed, demo]).integers(2**31)))
     try:
         teacher = make_teacher(cell, np.random.default_rng([seed, demo, 1]), stem)
@@ -184,8 +185,8 @@ def record_demo(cfg, demo: int, stem: Path, writer: Writer, progress=None,
                 if progress is not None:
                     progress.set_postfix(demo=demo, phase=name)
 
-            result = teacher.run(tick, phase, sampler.emit)
-            outcome = "success" if result["inserted"] else "failed"
+            result = dict(teacher.run(tick, phase, sampler.emit))
+            outcome = result.pop("outcome", "success")
         except DemoFailed as exc:
             outcome = "failed"
             sampler.log("ERROR", str(exc))
@@ -205,10 +206,12 @@ def record_demo(cfg, demo: int, stem: Path, writer: Writer, progress=None,
             "rrd": str(stem.with_suffix(".rrd")) if cfg.record.rerun else None}
 
 
-def record_run(cfg, out_dir: Path) -> dict:
-    """Record ``cfg.demos`` demonstrations into ``out_dir``; writes ``run.json`` as it goes."""
+def record_run(cfg, out_dir: Path, teacher_for) -> dict:
+    """Record ``cfg.demos`` demonstrations into ``out_dir``; writes ``run.json`` as it goes.
+    ``teacher_for(demo)``: the (cell config, teacher factory) of demonstration ``demo``."""
     if cfg.demos < 1:
         raise ConfigError("demos", f"got {cfg.demos}, expected >= 1")
+    run_dir = RunDir(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     run = {"experiment": cfg.name, "seed": int(cfg.seed), "demos": []}
     with stop_between_steps() as stop, Writer(cfg.record.queue_size) as writer:
@@ -216,12 +219,13 @@ def record_run(cfg, out_dir: Path) -> dict:
         try:
             for demo in progress:
                 stop.check()
-                run["demos"].append(record_demo(cfg, demo, out_dir / f"demo_{demo:03d}", writer, progress, stop))
-                (out_dir / "run.json").write_text(json.dumps(run, indent=2))
+                run["demos"].append(record_demo(cfg, demo, run_dir.demo_stem(demo), writer, teacher_for(demo),
+                                                progress, stop))
+                run_dir.write_summary(run)
             stop.check()
         except BaseException:
             run["interrupted"] = True
-            (out_dir / "run.json").write_text(json.dumps(run, indent=2))
+            run_dir.write_summary(run)
             raise
         finally:
             progress.close()

@@ -14,10 +14,10 @@ from mcap.records import Attachment, Channel, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader
 from mcap_protobuf.decoder import DecoderFactory
 
-from ..errors import RecordingError
-from .mcap_sink import McapSink
-from .rerun_sink import RerunSink
-from .topics import spec_for
+from workbench.errors import RecordingError
+from workbench.record.mcap_sink import McapSink
+from workbench.record.rerun_sink import RerunSink
+from workbench.record.topics import extra_topics, json_fallback, spec_for
 
 
 @dataclass
@@ -35,6 +35,27 @@ def _records(path: Path):
         yield from reader.records
     except (McapError, EOFError, ValueError, OSError, KeyError, Exception) as exc:  # noqa: BLE001
         yield exc
+
+
+def _known(topic: str) -> bool:
+    try:
+        spec_for(topic)
+    except KeyError:
+        return False
+    return True
+
+
+def _fallback(channel: Channel, schema: Schema | None):
+    """A plain JSON spec for a topic in no installed table, under the schema it was recorded with."""
+    if schema is None or schema.encoding != "jsonschema":
+        return json_fallback(channel.topic, schema.name if schema else "")
+    try:
+        body = json.loads(schema.data)
+    except ValueError:
+        body = {"type": "object"}
+    if isinstance(body, dict):
+        body.pop("title", None)  # the sink adds it back from the name
+    return json_fallback(channel.topic, schema.name, body if isinstance(body, dict) else None)
 
 
 def recover(path, out: Path | None = None, rerun: bool = True) -> Recovered:
@@ -68,6 +89,8 @@ def recover(path, out: Path | None = None, rerun: bool = True) -> Recovered:
         raise RecordingError(f"{path}: nothing recoverable (no complete channel record); {damaged}")
     decoders = {sid: DecoderFactory().decoder_for("protobuf", s) for sid, s in schemas.items()
                 if s.encoding == "protobuf"}
+    unknown = [_fallback(ch, schemas.get(ch.schema_id)) for ch in channels.values()
+               if ch.message_encoding == "json" and not _known(ch.topic)]
     sinks = [McapSink(out, metadata, config_yaml)]
     rrd = out.with_suffix(".rrd") if rerun else None
     if rerun:
@@ -77,17 +100,19 @@ def recover(path, out: Path | None = None, rerun: bool = True) -> Recovered:
         rec_id = f"{metadata.get('experiment', 'recovered')}-seed{metadata.get('seed', '?')}-demo{metadata.get('demo', '?')}"
         sinks.append(RerunSink(rrd, rec_id, cams, sensors))
     messages.sort(key=lambda m: (m.log_time, m.channel_id, m.sequence))
-    try:
-        for m in messages:
-            ch = channels[m.channel_id]
-            kind = spec_for(ch.topic).kind
-            if ch.message_encoding == "json":
-                payload = json.loads(m.data)
-            else:
-                payload = kind.decode(decoders[ch.schema_id](m.data))
+    # JSON topics of an experiment that is not installed are copied as they are
+    with extra_topics(unknown):
+        try:
+            for m in messages:
+                ch = channels[m.channel_id]
+                kind = spec_for(ch.topic).kind
+                if ch.message_encoding == "json":
+                    payload = json.loads(m.data)
+                else:
+                    payload = kind.decode(decoders[ch.schema_id](m.data))
+                for sink in sinks:
+                    sink.write(ch.topic, m.log_time, m.sequence, payload)
+        finally:
             for sink in sinks:
-                sink.write(ch.topic, m.log_time, m.sequence, payload)
-    finally:
-        for sink in sinks:
-            sink.close()
+                sink.close()
     return Recovered(out, rrd, len(messages), damaged)

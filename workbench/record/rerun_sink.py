@@ -1,35 +1,89 @@
 """Rerun sink: an .rrd beside each .mcap, entities mirroring the topics, timelines step and
-sim_time, and a default blueprint (3D scene, cameras, wrench plots, event log; an AMP motion
-plot once the recording has /amp/instruction messages)."""
+sim_time, and a default blueprint built from the topic table (``workbench.record.topics``): the
+3D scene (the ``spatial`` topics), cameras, wrench plots, the event log (the ``text_log``
+topics), and each ``plot`` a topic's kind declares, once the recording has that topic's messages
+(e.g. an experiment's own plot, sent as a new blueprint with the topic's first message)."""
 
 from __future__ import annotations
+
+from typing import Iterable
 
 import rerun as rr
 import rerun.blueprint as rrb
 
-from .topics import AMP_MOTION, spec_for
-
-NON_SPATIAL = ("/wrench/**", "/joint_states/**", "/io/**", "/events/**", "/log/**", "/amp/**", "/demo/**",
-               "/teleop/**")
-AMP_TOPIC = "/amp/instruction"
-DEMO_STATE = "/demo/state"
+from workbench.record.topics import TopicSpec, all_topics, entity, spec_for
 
 
-def blueprint(cameras: list[str], sensors: list[str], amp: bool = False, demo: bool = False) -> rrb.Blueprint:
-    scene = rrb.Spatial3DView(name="cell", origin="/", contents=["+ /**"] + [f"- {p}" for p in NON_SPATIAL])
+def _root(path: str) -> str:
+    return "/" + path.strip("/").split("/")[0]
+
+
+def _fixed(pattern: str) -> bool:
+    return "{" not in pattern
+
+
+def non_spatial(specs: Iterable[TopicSpec] | None = None) -> tuple[str, ...]:
+    """Entity filters the 3D view leaves out: ``/<root>/**`` for the first path segment of every
+    non-spatial topic and of its plot's origin (today /wrench, /joint_states, /io, /events, ...);
+    where a spatial topic shares the root, only the topic's own subtree (a fixed name)."""
+    specs = tuple(all_topics() if specs is None else specs)
+    spatial_roots = {_root(s.pattern) for s in specs if s.kind.spatial}
+    out: list[str] = []
+    for spec in specs:
+        if spec.kind.spatial:
+            continue
+        for path in (spec.pattern, *((spec.kind.plot[1],) if spec.kind.plot else ())):
+            if _root(path) not in spatial_roots:
+                rule = f"{_root(path)}/**"
+            elif _fixed(path):
+                rule = f"{entity(path)}/**"
+            else:
+                continue  # no entity filter names it without its spatial neighbours
+            if rule not in out:
+                out.append(rule)
+    return tuple(out)
+
+
+def text_logs(specs: Iterable[TopicSpec] | None = None) -> list[str]:
+    """Entities of the events text log: every ``text_log`` topic (a placeholder's subtree)."""
+    specs = all_topics() if specs is None else specs
+    out = []
+    for spec in specs:
+        if spec.kind.text_log:
+            path = entity(spec.pattern) if _fixed(spec.pattern) else \
+                entity(spec.pattern.split("{", 1)[0]) + "/**"
+            if path not in out:
+                out.append(path)
+    return out
+
+
+def plots(topics: Iterable[str]) -> list[tuple[str, str]]:
+    """(view name, origin) of the plots the kinds of ``topics`` declare, in table order."""
+    order = {s.pattern: i for i, s in enumerate(all_topics())}
+    found: dict[tuple[str, str], int] = {}
+    for topic in topics:
+        try:
+            spec = spec_for(topic)
+        except KeyError:
+            continue
+        if spec.kind.plot:
+            rank = order.get(spec.pattern, len(order))
+            found[spec.kind.plot] = min(rank, found.get(spec.kind.plot, rank))
+    return sorted(found, key=lambda p: (found[p], p))
+
+
+def blueprint(cameras: list[str], sensors: list[str], topics: Iterable[str] = ()) -> rrb.Blueprint:
+    """The default blueprint of a recording with ``cameras``, ``sensors`` and messages on ``topics``."""
+    scene = rrb.Spatial3DView(name="cell", origin="/", contents=["+ /**"] + [f"- {p}" for p in non_spatial()])
     views = [rrb.Spatial2DView(name=c, origin=f"/camera/{c}/image") for c in cameras]
     whole = rrb.TimeAxis(view_range=rrb.TimeRange(start=rrb.TimeRangeBoundary.infinite(),
                                                   end=rrb.TimeRangeBoundary.infinite()))  # the whole demo
-    plots = [rrb.TimeSeriesView(name=f"{s} force (N)", origin=f"/wrench/{s}",
-                                contents=[f"/wrench/{s}/force", f"/wrench/{s}/filtered/force"], axis_x=whole)
-             for s in sensors]
-    if amp:
-        plots.append(rrb.TimeSeriesView(name="AMP motion", origin=AMP_MOTION, axis_x=whole))
-    if demo:  # seed 001: the attended state variables and the segment index
-        plots.append(rrb.TimeSeriesView(name="state", origin="/demo", axis_x=whole))
-    logs = rrb.TextLogView(name="events", origin="/", contents=["/events", "/log", AMP_TOPIC, "/demo/attention",
-                                                                "/demo/segment", "/teleop/input"])
-    right = rrb.Vertical(*([rrb.Horizontal(*views)] if views else []), *plots, logs)
+    series = [rrb.TimeSeriesView(name=f"{s} force (N)", origin=f"/wrench/{s}",
+                                 contents=[f"/wrench/{s}/force", f"/wrench/{s}/filtered/force"], axis_x=whole)
+              for s in sensors]
+    series += [rrb.TimeSeriesView(name=name, origin=origin, axis_x=whole) for name, origin in plots(topics)]
+    logs = rrb.TextLogView(name="events", origin="/", contents=text_logs())
+    right = rrb.Vertical(*([rrb.Horizontal(*views)] if views else []), *series, logs)
     return rrb.Blueprint(rrb.Horizontal(scene, right, column_shares=[3, 2]), collapse_panels=True)
 
 
@@ -42,19 +96,21 @@ class RerunSink:
         sinks = [rr.FileSink(self.path)] + ([rr.GrpcSink(live)] if live else [])
         self.rec.set_sinks(*sinks, default_blueprint=blueprint(self.cameras, self.sensors))
         self.rec.log("/", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
-        self._seen: set[str] = set()
+        self._seen: dict[str, None] = {}  # topics in order of their first message
+        self._plots: set[tuple[str, str]] = set()
         self._closed = False
 
     def write(self, topic: str, t_ns: int, step: int, payload) -> None:
         self.rec.set_time("step", sequence=step)
         self.rec.set_time("sim_time", duration=t_ns * 1e-9)
+        kind = spec_for(topic).kind
         first = topic not in self._seen
-        self._seen.add(topic)
-        if first and topic == AMP_TOPIC:  # an AMP demo: the blueprint gains the motion plot
-            self.rec.send_blueprint(blueprint(self.cameras, self.sensors, amp=True))
-        if first and topic == DEMO_STATE:  # a seed 001 demo: it gains the state plot
-            self.rec.send_blueprint(blueprint(self.cameras, self.sensors, demo=True))
-        spec_for(topic).kind.to_rerun(self.rec, topic, payload, first)
+        if first:
+            self._seen[topic] = None
+            if kind.plot and kind.plot not in self._plots:  # the blueprint gains the kind's plot
+                self._plots.add(kind.plot)
+                self.rec.send_blueprint(blueprint(self.cameras, self.sensors, self._seen))
+        kind.to_rerun(self.rec, topic, payload, first)
 
     def close(self) -> None:
         if not self._closed:

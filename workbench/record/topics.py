@@ -1,15 +1,28 @@
 """The topic table: every stream a recording holds, declared once.
 
-The MCAP sink encodes with it, the Rerun sink maps it to entities, the reader decodes with it,
-and README's topic table is printed from it (``workbench topics``). Each topic has a *kind* that
-knows its payload (plain Python values, SI units), its MCAP schema and its Rerun archetypes.
+The MCAP sink encodes with it, the Rerun sink maps it to entities and builds its default
+blueprint from it, the reader decodes with it, and README's topic table is printed from it
+(``workbench topics``). Each topic has a *kind* that knows its payload (plain Python values, SI
+units), its MCAP schema, its Rerun archetypes and what it adds to the default blueprint.
+
+``TOPICS`` holds the generic topics (the cell's, the events, the log, teleoperation). An
+experiment adds its own as a plug-in: a tuple of :class:`TopicSpec` named by an entry point of the
+group ``workbench.topics`` (pyproject.toml: ``[project.entry-points."workbench.topics"]``,
+e.g. ``name = "package.module:TOPICS"``). ``all_topics()`` is the whole
+table (generic, then the plug-ins by entry-point name), loaded once per process on first use, so
+the spawned writer process finds the plug-ins by itself. Nothing here names an experiment's topic.
 """
 
 from __future__ import annotations
 
 import json
 import re
+from contextlib import contextmanager
+from contextvars import ContextVar
 from dataclasses import dataclass
+from functools import cache
+from importlib import metadata
+from typing import Iterable, Iterator
 
 import numpy as np
 import rerun as rr
@@ -28,35 +41,44 @@ from foxglove_schemas_protobuf.TriangleListPrimitive_pb2 import TriangleListPrim
 from google.protobuf.timestamp_pb2 import Timestamp
 
 WORLD = "world"
-AMP_MOTION = "/amp/motion"  # Rerun entity of the /amp/instruction motion numbers
+ENTRY_POINTS = "workbench.topics"  # entry points naming plug-in topic tables (tuples of TopicSpec)
 
 
 def _stamp(t_ns: int) -> Timestamp:
     return Timestamp(seconds=t_ns // 1_000_000_000, nanos=t_ns % 1_000_000_000)
 
 
-def _flatten(value, prefix: str = "") -> dict[str, float]:
+def flatten(value, prefix: str = "") -> dict[str, float]:
     """Nested dicts of numbers/bools -> {'a.b': float}; strings are left out."""
     out: dict[str, float] = {}
     if isinstance(value, dict):
         for k, v in value.items():
-            out.update(_flatten(v, f"{prefix}.{k}" if prefix else str(k)))
+            out.update(flatten(v, f"{prefix}.{k}" if prefix else str(k)))
     elif isinstance(value, (bool, int, float, np.floating, np.integer)):
         out[prefix] = float(value)
     return out
 
 
-def _entity(topic: str) -> str:
+def entity(topic: str) -> str:
+    """The Rerun entity path of a topic."""
     return topic.rstrip("/")
 
 
 class Kind:
-    """How one kind of topic is encoded, decoded, tabulated and shown in Rerun."""
+    """How one kind of topic is encoded, decoded, tabulated and shown in Rerun.
+
+    What its topics add to the Rerun sink's default blueprint: ``spatial`` topics stay in the 3D
+    view (every other topic's entities are left out of it), ``text_log`` topics are shown in the
+    events text log, and ``plot`` = (view name, entity origin) is a time-series view the
+    blueprint gains when the topic's first message arrives."""
 
     encoding = "json"  # MCAP message encoding: json | protobuf
     schema_name = ""
     proto = None  # protobuf message class
     json_schema: dict = {}
+    spatial = False  # drawn in the 3D view (scene, transforms, images, calibrations)
+    text_log = False  # a TextLog in the events view
+    plot: tuple[str, str] | None = None  # (view name, entity origin) of a TimeSeriesView
 
     def encode(self, payload, t_ns: int):
         """A protobuf message (protobuf kinds) or a JSON-able dict (json kinds)."""
@@ -66,7 +88,7 @@ class Kind:
         return message
 
     def rows(self, payload) -> dict[str, float]:
-        return _flatten(payload)
+        return flatten(payload)
 
     def to_rerun(self, rec: rr.RecordingStream, topic: str, payload, first: bool) -> None:
         """Every numeric field as one series of a single plot entity (``first``: the topic's
@@ -74,7 +96,7 @@ class Kind:
         rows = self.rows(payload)
         if not rows:
             return
-        path = _entity(topic)
+        path = entity(topic)
         if first:
             rec.log(path, rr.SeriesLines(names=list(rows)), static=True)
         rec.log(path, rr.Scalars(list(rows.values())))
@@ -84,6 +106,7 @@ class TransformsKind(Kind):
     """payload: [(child_frame, (x, y, z) m, (qx, qy, qz, qw))], parents are the world."""
 
     encoding, schema_name, proto = "protobuf", "foxglove.FrameTransforms", FrameTransforms
+    spatial = True
 
     def encode(self, payload, t_ns):
         ts = _stamp(t_ns)
@@ -163,6 +186,7 @@ class ImageKind(Kind):
     """payload: {frame_id, format ('jpeg'|'png'), data (bytes)}."""
 
     encoding, schema_name, proto = "protobuf", "foxglove.CompressedImage", CompressedImage
+    spatial = True
 
     def encode(self, payload, t_ns):
         return CompressedImage(timestamp=_stamp(t_ns), frame_id=payload["frame_id"],
@@ -182,6 +206,7 @@ class CalibrationKind(Kind):
     """payload: {frame_id, width, height, K (9, row-major), P (12)}; no distortion."""
 
     encoding, schema_name, proto = "protobuf", "foxglove.CameraCalibration", CameraCalibration
+    spatial = True
 
     def encode(self, payload, t_ns):
         return CameraCalibration(timestamp=_stamp(t_ns), frame_id=payload["frame_id"],
@@ -207,6 +232,8 @@ class CalibrationKind(Kind):
 class EventsKind(JsonKind):
     """payload: {event: demo_start|phase|demo_end, demo, phase?, outcome?, ...}."""
 
+    text_log = True
+
     def __init__(self):
         super().__init__("workbench.Event", {"type": "object", "required": ["event"],
                                              "properties": {"event": {"type": "string"},
@@ -218,115 +245,15 @@ class EventsKind(JsonKind):
 
     def to_rerun(self, rec, topic, payload, first):
         rest = {k: v for k, v in payload.items() if k != "event"}
-        rec.log(_entity(topic), rr.TextLog(f"{payload['event']} {json.dumps(rest, sort_keys=True)}",
-                                           level="INFO"))
-
-
-class AmpInstructionKind(JsonKind):
-    """payload: one executed AMP instruction, logged when it ends (see FIELDS); times in sim s."""
-
-    FIELDS = {"index": "integer", "line": "integer", "source": "string", "motion": "integer",
-              "name": "string", "args": "object", "start": "number", "end": "number",
-              "outcome": "string", "skill": "string", "part": "string", "result": "object",
-              "error": "string"}
-    NUMERIC = ("index", "line", "motion", "start", "end")
-    LEVELS = {"ok": "INFO", "timeout": "WARN", "failed": "ERROR"}
-
-    def __init__(self):
-        props = {k: {"type": t} for k, t in self.FIELDS.items()}
-        props["outcome"]["enum"] = list(self.LEVELS)
-        props["motion"].update(minimum=1, maximum=12)
-        super().__init__("workbench.AmpInstruction", {"type": "object", "properties": props,
-                                                      "required": list(self.FIELDS)})
-
-    def rows(self, payload):
-        """The numbers of the instruction, ``ok`` (1/0) and the numeric fields of its result."""
-        return {**{k: float(payload[k]) for k in self.NUMERIC}, "ok": float(payload["outcome"] == "ok"),
-                **_flatten(payload.get("result") or {}, "result")}
-
-    def to_rerun(self, rec, topic, payload, first):
-        args = " ".join(f"{k}={({True: 'on', False: 'off'}[v] if isinstance(v, bool) else v)}"
-                        for k, v in payload["args"].items() if v is not None)
-        label = "/".join(x for x in (payload["part"], payload["skill"]) if x) or "-"
-        text = (f"#{payload['index']} M{payload['motion']} {payload['name']} {args}".rstrip()
-                + f" [{label}] {payload['outcome']}" + (f": {payload['error']}" if payload["error"] else ""))
-        rec.log(_entity(topic), rr.TextLog(text, level=self.LEVELS.get(payload["outcome"], "WARN")))
-        # the motion sequence as a staircase: each value holds back to the previous instruction's end
-        if first:
-            rec.log(AMP_MOTION, rr.SeriesLines(names=["motion"], interpolation_mode="StepBefore"), static=True)
-        rec.log(AMP_MOTION, rr.Scalars([payload["motion"]]))
-
-
-class AttentionKind(JsonKind):
-    """payload: the teacher's selective attention, on every change (Algorithm 1): segment (index),
-    attention (variable names), action_class, controllers, objects (1, 2 -> part), name."""
-
-    def __init__(self):
-        props = {"segment": {"type": "integer"}, "attention": {"type": "array", "items": {"type": "string"}},
-                 "action_class": {"type": "string"}, "controllers": {"type": "array", "items": {"type": "string"}},
-                 "objects": {"type": "object"}, "name": {"type": "string"}}
-        super().__init__("workbench.Attention", {"type": "object", "properties": props,
-                                                 "required": ["segment", "attention", "action_class"]})
-
-    def rows(self, payload):
-        return {"segment": float(payload["segment"])}
-
-    def to_rerun(self, rec, topic, payload, first):
-        rec.log(_entity(topic), rr.TextLog(f"segment {payload['segment']} {payload.get('name', '')}: "
-                                           f"{payload['action_class']} attention={','.join(payload['attention'])} "
-                                           f"controllers={','.join(payload.get('controllers', []))}", level="INFO"))
-
-
-class SegmentKind(JsonKind):
-    """payload: a skill segment opened or closed: event (open | close), segment, action_class,
-    controllers, name, start (sim s), end (sim s, on close), steps (teacher steps, on close)."""
-
-    def __init__(self):
-        props = {"event": {"type": "string", "enum": ["open", "close"]}, "segment": {"type": "integer"},
-                 "action_class": {"type": "string"}, "name": {"type": "string"},
-                 "controllers": {"type": "array", "items": {"type": "string"}},
-                 "start": {"type": "number"}, "end": {"type": "number"}, "steps": {"type": "integer"}}
-        super().__init__("workbench.Segment", {"type": "object", "properties": props,
-                                               "required": ["event", "segment", "action_class"]})
-
-    def rows(self, payload):
-        return {"segment": float(payload["segment"]), "open": float(payload["event"] == "open")}
-
-    def to_rerun(self, rec, topic, payload, first):
-        rec.log(_entity(topic), rr.TextLog(f"{payload['event']} segment {payload['segment']} "
-                                           f"{payload.get('name', '')} ({payload['action_class']})", level="INFO"))
-        if first:
-            rec.log(f"{_entity(topic)}/index", rr.SeriesLines(names=["segment"], interpolation_mode="StepAfter"),
-                    static=True)
-        rec.log(f"{_entity(topic)}/index", rr.Scalars([payload["segment"] if payload["event"] == "open" else -1]))
-
-
-class StateKind(JsonKind):
-    """payload: the attended state variables at one teacher (or controller) step: segment, t (step
-    in the segment) and one list of numbers per attended variable (workbench.learn.actions.VARIABLES);
-    an execution adds the reference it sent (``ref_<variable>``)."""
-
-    def __init__(self):
-        super().__init__("workbench.State", {"type": "object", "required": ["segment", "t"],
-                                             "properties": {"segment": {"type": "integer"},
-                                                            "t": {"type": "integer"}}})
-
-    def rows(self, payload):
-        out = {"segment": float(payload["segment"]), "t": float(payload["t"])}
-        for key, value in payload.items():
-            if isinstance(value, list):
-                out.update({f"{key}.{i}": float(v) for i, v in enumerate(value)})
-        return out
-
-    def to_rerun(self, rec, topic, payload, first):
-        for key, value in payload.items():
-            if isinstance(value, list) and value:
-                rec.log(f"{_entity(topic)}/{key}", rr.Scalars([float(v) for v in value]))
+        rec.log(entity(topic), rr.TextLog(f"{payload['event']} {json.dumps(rest, sort_keys=True)}",
+                                          level="INFO"))
 
 
 class TeleopInputKind(JsonKind):
     """payload: one key the operator pressed (workbench.teleop.keys): index (in the demonstration),
     key (Textual's name), command; the first (``start``) also has the selection it started with."""
+
+    text_log = True
 
     def __init__(self):
         props = {"index": {"type": "integer"}, "key": {"type": "string"}, "command": {"type": "string"},
@@ -338,11 +265,13 @@ class TeleopInputKind(JsonKind):
         return {"index": float(payload["index"])}
 
     def to_rerun(self, rec, topic, payload, first):
-        rec.log(_entity(topic), rr.TextLog(f"#{payload['index']} {payload['key']}: {payload['command']}", level="INFO"))
+        rec.log(entity(topic), rr.TextLog(f"#{payload['index']} {payload['key']}: {payload['command']}", level="INFO"))
 
 
 class LogKind(Kind):
     """payload: {level: DEBUG|INFO|WARNING|ERROR|FATAL, message, name}."""
+
+    text_log = True
 
     encoding, schema_name, proto = "protobuf", "foxglove.Log", Log
 
@@ -357,7 +286,7 @@ class LogKind(Kind):
         return {}
 
     def to_rerun(self, rec, topic, payload, first):
-        rec.log(_entity(topic), rr.TextLog(payload["message"], level=payload["level"]))
+        rec.log(entity(topic), rr.TextLog(payload["message"], level=payload["level"]))
 
 
 class SceneKind(Kind):
@@ -366,6 +295,7 @@ class SceneKind(Kind):
     mesh: vertices (n, 3), triangles (m, 3); all with position, orientation (xyzw), color."""
 
     encoding, schema_name, proto = "protobuf", "foxglove.SceneUpdate", SceneUpdate
+    spatial = True
 
     def encode(self, payload, t_ns):
         entities = []
@@ -461,33 +391,92 @@ TOPICS: tuple[TopicSpec, ...] = (
               "intrinsics K and projection P (frame camera/<camera>, OpenCV axes)"),
     TopicSpec("/events", EventsKind(), "on change", "-", "demo_start, phase, demo_end (with outcome)"),
     TopicSpec("/log", LogKind(), "on change", "-", "human-readable log lines"),
-    TopicSpec("/amp/instruction", AmpInstructionKind(), "when an instruction ends", "s (sim time)",
-              "executed AMP instruction: index, line, source, motion, name, args, start, end, outcome, "
-              "skill, part, result, error (Rerun: text log + `/amp/motion` step plot)"),
-    TopicSpec("/demo/attention", AttentionKind(), "on change", "-",
-              "selective attention (Algorithm 1): segment, attention (variables), action_class, controllers, "
-              "objects, name"),
-    TopicSpec("/demo/segment", SegmentKind(), "when a segment opens or closes", "s (sim time)",
-              "skill segment boundaries: event (open/close), segment, action_class, controllers, name, start, "
-              "end, steps"),
-    TopicSpec("/demo/state", StateKind(), "every teacher or controller step", "px, deg, m, N, nl",
-              "attended state variables (Ip1, Id1, Ip2, Id2, m, f, grip, glue) at step t of a segment; "
-              "executions add the references sent (ref_*), force actions gamma and sigma_f"),
     TopicSpec("/teleop/input", TeleopInputKind(), "every key press", "-",
               "`workbench teleop`: the operator's keys: index, key, command (the first, start, with the selection)"),
 )
 
 
+@cache
+def plugin_topics() -> tuple[TopicSpec, ...]:
+    """The topic tables of the installed plug-ins (entry points of ``workbench.topics``, by name)."""
+    out: list[TopicSpec] = []
+    for ep in sorted(metadata.entry_points(group=ENTRY_POINTS), key=lambda e: e.name):
+        try:
+            table = ep.load()
+        except Exception as exc:  # noqa: BLE001 - name the plug-in that failed
+            raise ImportError(f"topic table {ep.name!r} ({ep.value}, entry point group {ENTRY_POINTS}) "
+                              f"does not load: {type(exc).__name__}: {exc}") from exc
+        if not isinstance(table, (tuple, list)) or not all(isinstance(t, TopicSpec) for t in table):
+            raise TypeError(f"topic table {ep.name!r} ({ep.value}): expected a tuple of TopicSpec, "
+                            f"got {type(table).__name__}")
+        out.extend(table)
+    return tuple(out)
+
+
+@cache
+def all_topics() -> tuple[TopicSpec, ...]:
+    """The whole topic table: the generic ``TOPICS``, then every plug-in's (by entry-point name)."""
+    specs = TOPICS + plugin_topics()
+    seen: set[str] = set()
+    for spec in specs:
+        if spec.pattern in seen:
+            raise ValueError(f"topic {spec.pattern!r} is declared twice in the topic table "
+                             f"(generic TOPICS and the {ENTRY_POINTS} entry points)")
+        seen.add(spec.pattern)
+    return specs
+
+
+@cache
+def _table_spec(topic: str) -> TopicSpec | None:
+    return next((spec for spec in all_topics() if spec.matches(topic)), None)
+
+
+_extra: ContextVar[tuple[TopicSpec, ...]] = ContextVar("workbench_extra_topics", default=())
+
+
+@contextmanager
+def extra_topics(specs: Iterable[TopicSpec]) -> Iterator[None]:
+    """Inside the block ``spec_for`` also knows ``specs`` (after the table): e.g. the fallbacks
+    of a recording's topics that no installed table declares, while it is rewritten."""
+    token = _extra.set(_extra.get() + tuple(specs))
+    try:
+        yield
+    finally:
+        _extra.reset(token)
+
+
 def spec_for(topic: str) -> TopicSpec:
-    for spec in TOPICS:
-        if spec.matches(topic):
-            return spec
-    raise KeyError(f"topic {topic!r} is not in the topic table (workbench.record.topics.TOPICS)")
+    spec = _table_spec(topic)
+    if spec is None:
+        spec = next((s for s in _extra.get() if s.matches(topic)), None)
+    if spec is None:
+        tables = ", ".join(sorted(ep.name for ep in metadata.entry_points(group=ENTRY_POINTS))) or "none"
+        raise KeyError(f"topic {topic!r} is not in the topic table (workbench.record.topics.TOPICS "
+                       f"and the {ENTRY_POINTS} tables installed: {tables})")
+    return spec
+
+
+def json_fallback(topic: str, schema_name: str = "", json_schema: dict | None = None) -> TopicSpec:
+    """A plain JSON spec for a topic no table declares (a recording of an experiment that is not
+    installed): payloads as recorded, their numeric fields as rows, one Rerun plot."""
+    return TopicSpec(topic, JsonKind(schema_name or "json", dict(json_schema or {"type": "object"})), "-", "-",
+                     "not in the installed topic tables")
+
+
+def spec_or_fallback(topic: str, encoding: str, schema_name: str = "", json_schema: dict | None = None) -> TopicSpec:
+    """``spec_for(topic)``, or ``json_fallback`` for a JSON topic that is in no table (a protobuf
+    one still raises KeyError: its payload needs its kind to decode)."""
+    try:
+        return spec_for(topic)
+    except KeyError:
+        if encoding != "json":
+            raise
+        return json_fallback(topic, schema_name, json_schema)
 
 
 def markdown_table() -> str:
     lines = ["| topic | schema (encoding) | rate | units | content |", "|---|---|---|---|---|"]
-    for s in TOPICS:
+    for s in all_topics():
         lines.append(f"| `{s.pattern}` | {s.kind.schema_name} ({s.kind.encoding}) | {s.rate} | {s.units} "
                      f"| {s.description} |")
     return "\n".join(lines)

@@ -9,13 +9,14 @@ import multiprocessing as mp
 import queue
 import signal
 import threading
+import traceback
 from contextlib import contextmanager
 
 import cv2
 import numpy as np
 
-from .mcap_sink import McapSink
-from .rerun_sink import RerunSink
+from workbench.record.mcap_sink import McapSink
+from workbench.record.rerun_sink import RerunSink
 
 
 def encode_image(image: np.ndarray, encoding: str, quality: int) -> bytes:
@@ -79,8 +80,6 @@ def _writer_main(conn, outbox, queue_size: int) -> None:
             elif msg[0] == "exit":
                 return
         except BaseException:  # noqa: BLE001 - reported to the parent, which raises it
-            import traceback
-
             for sink in sinks:
                 try:
                     sink.close()
@@ -121,7 +120,7 @@ class Writer:
             self._check()
             if not self.ready and len(self.backlog) < self.MAX_BACKLOG:
                 return
-            self._wait_ready()
+            self.wait_ready()
             msg = None
         try:
             for pending in self.backlog + ([msg] if msg is not None else []):
@@ -131,7 +130,7 @@ class Writer:
             self._check()
             raise RuntimeError(f"the recording writer died (exit code {self.proc.exitcode})") from None
 
-    def _wait_ready(self) -> None:
+    def wait_ready(self) -> None:
         while not self.ready:
             try:
                 self._handle(*self.outbox.get(timeout=1.0))
@@ -171,7 +170,7 @@ class Writer:
     def close_files(self) -> None:
         """Write what is buffered and finalize the files; returns once they are complete."""
         self.flush()
-        self._wait_ready()  # a demo shorter than the writer's start-up: its backlog goes with the close
+        self.wait_ready()  # a demo shorter than the writer's start-up: its backlog goes with the close
         self._send(("close",))
         while True:
             try:
@@ -183,7 +182,7 @@ class Writer:
     def shutdown(self) -> None:
         if self.proc.is_alive():
             try:
-                self._wait_ready()
+                self.wait_ready()
                 self._send(("exit",))
             except (OSError, RuntimeError):
                 pass

@@ -1,9 +1,8 @@
 """`workbench report`: a run's recordings as reports/<experiment>/index.md and a self-contained index.html."""
 
-from .build import build_report
-from .run import Run, find_run, is_sweep, read_summary
-from .sections import Section, default_sections
-from .sweep import build_sweep_report
+from workbench.report.build import build_report
+from workbench.report.run import Run
+from workbench.report.sections import Section, default_sections
+from workbench.report.sweep import build_sweep_report
 
-__all__ = ["build_report", "build_sweep_report", "find_run", "is_sweep", "read_summary", "Run", "Section",
-           "default_sections"]
+__all__ = ["build_report", "build_sweep_report", "Run", "Section", "default_sections"]

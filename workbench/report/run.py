@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from contextlib import ExitStack
 from dataclasses import dataclass
 from functools import cached_property
@@ -10,41 +9,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import RecordingError
-from ..record.reader import Recording, decode_image
-
-
-def is_sweep(path: Path) -> bool:
-    """A `--multirun` sweep directory: Hydra's multirun.yaml, and jobs with a run.json below it."""
-    return (path / "multirun.yaml").is_file() and any(path.glob("*/run.json"))
-
-
-def find_run(run: str, recordings_dir: str, name: str) -> Path:
-    """``run`` as a run or sweep directory (a .mcap/.rrd means its folder); empty = the newest run
-    of ``name`` (the whole sweep, when that run is a sweep's job)."""
-    if run:
-        path = Path(run)
-        path = path.parent if path.suffix in (".mcap", ".rrd") else path
-        if not (path / "run.json").is_file() and not is_sweep(path):
-            raise RecordingError(f"{path}: not a run directory (no run.json) nor a sweep (no */run.json); "
-                                 f"pass run=<dir of `workbench record`>")
-        return path
-    base = Path(recordings_dir) / name
-    found = sorted(base.rglob("run.json"), key=lambda p: p.stat().st_mtime) if base.is_dir() else []
-    if not found:
-        raise RecordingError(f"{base}: no run (no run.json below it); record one with `workbench record`, "
-                             f"or pass run=<dir>")
-    newest = found[-1].parent
-    return newest.parent if is_sweep(newest.parent) else newest
-
-
-def read_summary(run_dir: Path) -> dict:
-    """The run's run.json: {experiment, seed, demos: [{demo, outcome, ..., mcap, rrd}]}."""
-    path = Path(run_dir) / "run.json"
-    try:
-        return json.loads(path.read_text())
-    except (OSError, ValueError) as exc:
-        raise RecordingError(f"{path}: unreadable run summary ({exc})") from None
+from workbench.errors import RecordingError
+from workbench.record.reader import Recording, decode_image
+from workbench.record.rundir import RunDir
 
 
 @dataclass
@@ -95,7 +62,7 @@ class Run:
 
     def __init__(self, run_dir: Path):
         self.dir = Path(run_dir)
-        self.info = read_summary(self.dir)
+        self.info = RunDir(self.dir).summary()
         self.experiment = self.info.get("experiment", self.dir.name)
         self.seed = self.info.get("seed")
         self._stack = ExitStack()
@@ -103,7 +70,7 @@ class Run:
             self.demos = [Demo(d, self._stack.enter_context(Recording.open(self._mcap(d))))
                           for d in self.info.get("demos", [])]
             if not self.demos:
-                raise RecordingError(f"{self.dir / 'run.json'}: the run has no demos")
+                raise RecordingError(f"{RunDir(self.dir).summary_file}: the run has no demos")
         except BaseException:
             self.close()
             raise

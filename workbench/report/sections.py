@@ -3,23 +3,18 @@
 from __future__ import annotations
 
 from functools import partial
-from typing import Callable, Iterable
+from typing import Callable, Iterable, Sequence
 
 import numpy as np
 from tqdm import tqdm
 
-from ..errors import RecordingError
-from .amp import amp_section
-from .document import Block, Figure, Heading, Para, Table
-from .figures import keyframe_figure, wrench_figure
-from .precision import precision_section
-from .run import Run
+from workbench.errors import RecordingError
+from workbench.report.document import Block, Figure, Heading, Para, Table
+from workbench.report.figures import keyframe_figure, wrench_figure
+from workbench.report.format import num
+from workbench.report.run import Run
 
 Section = Callable[[Run], Iterable[Block]]
-
-
-def _num(value, scale: float = 1.0, digits: int = 2) -> str:
-    return "-" if value is None else f"{value * scale:.{digits}f}"
 
 
 def header(run: Run) -> Iterable[Block]:
@@ -41,9 +36,9 @@ def header(run: Run) -> Iterable[Block]:
 
 def demos_table(run: Run) -> Iterable[Block]:
     yield Heading("Demonstrations")
-    rows = [[d.stem, d.summary.get("outcome", "-"), _num(d.summary.get("depth_m"), 1e3),
-             _num(d.summary.get("lateral_error_m"), 1e6, 1), _num(d.summary.get("contact_force_n")),
-             _num(d.recording.duration)] for d in run.demos]
+    rows = [[d.stem, d.summary.get("outcome", "-"), num(d.summary.get("depth_m"), scale=1e3),
+             num(d.summary.get("lateral_error_m"), 1, scale=1e6), num(d.summary.get("contact_force_n")),
+             num(d.recording.duration)] for d in run.demos]
     yield Table(["demo", "outcome", "insertion depth [mm]", "lateral error [µm]", "peak contact force [N]",
                  "duration [s]"], rows)
     yield Para("Peak contact force: the tared filtered F/T z force when the insertion stopped.")
@@ -77,6 +72,6 @@ def demo_details(run: Run, keyframes: int = 6) -> Iterable[Block]:
                          f"{demo.stem}: {len(frames)} keyframes of camera `{camera}`")
 
 
-def default_sections(keyframes: int = 6) -> list[Section]:
-    return [header, demos_table, topics_table, amp_section, precision_section,
-            partial(demo_details, keyframes=keyframes)]
+def default_sections(keyframes: int = 6, experiment: Sequence[Section] = ()) -> list[Section]:
+    """The generic sections around an experiment's own (after the topics, before the per-demo details)."""
+    return [header, demos_table, topics_table, *experiment, partial(demo_details, keyframes=keyframes)]

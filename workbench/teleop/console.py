@@ -1,7 +1,8 @@
 """The keyboard console of `workbench teleop` (Textual): what the operator needs to see at all times
-(axes, wrench, IO, attention or skill label, segments, the demonstration) and the keys. Every key
-of ``keys.KEYS`` goes to the session, which runs it in its own thread; the console only shows the
-session's status, refreshed ten times a second."""
+(axes, wrench, IO, the experiment's panel: attention or skill label, segments; the demonstration)
+and the keys. Every key of the session's table (``keys.KEYS`` and the kit's) goes to the session,
+which runs it in its own thread; the console only shows the session's status, refreshed ten times a
+second. The experiment's parts come in its ``TeleopKit`` (the session's, unless one is given)."""
 
 from __future__ import annotations
 
@@ -12,8 +13,7 @@ from textual.containers import Horizontal, Vertical
 from textual.screen import ModalScreen
 from textual.widgets import Header, Static
 
-from ..learn.actions import action_class
-from .keys import ATTENTION, KEYS, PRECISION, help_rows
+from workbench.teleop.keys import help_rows, key_table
 
 REFRESH_S = 0.1
 
@@ -26,13 +26,13 @@ def _literal(text: str) -> str:
 class HelpScreen(ModalScreen):
     BINDINGS = [Binding("escape,question_mark,q", "app.pop_screen", "close")]
 
-    def __init__(self, kind: str):
+    def __init__(self, kit):
         super().__init__()
-        self.kind = kind
+        self.kit = kit
 
     def compose(self) -> ComposeResult:
-        rows = "\n".join(f"  {_literal(key):>10s}  {escape(text)}" for key, text in help_rows(self.kind))
-        yield Static(f"[b]workbench teleop: keys ({self.kind} cell)[/b]\n\n{rows}\n\n  escape or ? closes this help",
+        rows = "\n".join(f"  {_literal(key):>10s}  {escape(text)}" for key, text in help_rows(self.kit))
+        yield Static(f"[b]workbench teleop: keys ({self.kit.kind} cell)[/b]\n\n{rows}\n\n  escape or ? closes this help",
                      id="help")
 
 
@@ -50,10 +50,10 @@ class TeleopConsole(App):
     """
     BINDINGS = [Binding("ctrl+c", "quit_session", "quit", priority=True)]
 
-    def __init__(self, session, live: str = ""):
+    def __init__(self, session, live: str = "", kit=None):
         super().__init__()
-        self.session, self.live = session, live
-        self.sub_title = f"{session.kind} cell"
+        self.session, self.live, self.kit = session, live, kit or session.kit
+        self.sub_title = f"{self.kit.kind} cell"
 
     def compose(self) -> ComposeResult:
         yield Header()
@@ -77,7 +77,7 @@ class TeleopConsole(App):
             return
         event.prevent_default()
         if event.key == "question_mark":  # once this key is handled: the help's own `?` would close it at once
-            self.call_later(self.push_screen, HelpScreen(self.session.kind))
+            self.call_later(self.push_screen, HelpScreen(self.kit))
         elif event.key in self.session.keys:
             self.session.put(event.key)
         else:
@@ -88,9 +88,9 @@ class TeleopConsole(App):
         self.session.put("q")
 
     def _key_strip(self) -> str:
-        keys = [k for k in KEYS if self.session.kind in k.cells and not k.key.isdigit()]
+        keys = [k for k in key_table(self.kit.keys) if k.strip]
         strip = "  ".join(f"[b]{_literal(k.shown)}[/b] {k.command.replace('_', ' ')}" for k in keys)
-        return strip + ("  [b]1-8[/b] attention" if self.session.kind == PRECISION else "")
+        return strip + (f"  {self.kit.strip}" if self.kit.strip else "")
 
     # -- status -----------------------------------------------------------------------------------
     def refresh_status(self) -> None:
@@ -101,7 +101,7 @@ class TeleopConsole(App):
         main.query_one("#axes", Static).update(self._axes(s, sel))
         main.query_one("#wrench", Static).update(self._wrench(s))
         main.query_one("#io", Static).update(self._io(s, sel))
-        main.query_one("#attention", Static).update(self._attention(s, sel))
+        main.query_one("#attention", Static).update(self.kit.panel(s, sel))  # the experiment's panel
         main.query_one("#demo", Static).update(self._demo(s))
         main.query_one("#message", Static).update(escape(s.get("message") or ""))
 
@@ -133,25 +133,6 @@ class TeleopConsole(App):
         if "io" not in s:
             lines.append(f"▶ {sel['io']}")
         return "\n".join(lines)
-
-    @staticmethod
-    def _attention(s, sel) -> str:
-        if s["kind"] != PRECISION:
-            return (f"[b]labels[/b]\n  skill: {sel['skill'] or '-'} (k / j)\n  part: {s.get('part', '-')}\n"
-                    f"  instructions: {s.get('instructions', 0)}")
-        chosen = set(sel["attention"])
-        flags = "  ".join(f"{i + 1}:{'[reverse]' + v + '[/reverse]' if v in chosen else v}" for i, v in enumerate(ATTENTION))
-        try:
-            cls = action_class(chosen) if chosen else "none"
-        except ValueError:
-            cls = "[red]invalid[/red]"
-        seg = s.get("segment")
-        open_text = (f"segment {seg['index']} {seg['name']} ({seg['action_class']}), {seg['steps']} steps, "
-                     f"controllers {','.join(seg['controllers']) or '-'}") if seg else "no segment open"
-        pending = seg is not None and tuple(seg["attention"]) != tuple(sel["attention"])
-        return (f"[b]selective attention[/b] (Algorithm 1)\n  {flags}\n  class: {cls}"
-                f"{'  (opens a new segment at the next operation)' if pending else ''}\n"
-                f"  {open_text}\n  segments: {s.get('segments', 0)}")
 
     def _demo(self, s) -> str:
         state = f"[b]recording demonstration {s['demo']}[/b]" if s["recording"] else \

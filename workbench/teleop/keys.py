@@ -1,6 +1,10 @@
 """The console's keys, declared once: the console binds them, its help screen and README list them,
 and a replay feeds them back.
 
+``KEYS`` are the generic keys, the same on every cell; an experiment adds its own (its
+``TeleopKit.keys``: seed 001's attention, seed 000's pendant), which come before the help and quit
+keys (``key_table``). ``markdown_table(kits)`` prints the full table, README's.
+
 Keys are Textual's key names (``right``, ``shift+tab``, ``left_square_bracket``). A *key script*
 is a text file of such names, one per line, optionally followed by a repeat count (``right 5``);
 ``#`` starts a comment, and ``[``, ``]``, ``?`` may stand for their names.
@@ -10,11 +14,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-
-from ..learn.actions import VARIABLES
-
-PRECISION, MODULAR = "precision", "modular"
-BOTH = (PRECISION, MODULAR)
+from typing import Iterable, Sequence
 
 
 @dataclass(frozen=True)
@@ -22,15 +22,13 @@ class Key:
     key: str  # Textual key name
     command: str
     help: str
-    cells: tuple[str, ...] = BOTH  # the operator kinds it works on
     label: str = ""  # how the console shows the key (default: the key name)
+    strip: bool = True  # on the console's key strip (a kit sums up the ones that are not: `TeleopKit.strip`)
 
     @property
     def shown(self) -> str:
         return self.label or self.key
 
-
-ATTENTION = tuple(VARIABLES)  # keys 1-8 toggle Ip1, Id1, Ip2, Id2, m, f, grip, glue
 
 KEYS: tuple[Key, ...] = (
     Key("n", "start", "start a demonstration: a fresh cell, recorded from here"),
@@ -48,21 +46,10 @@ KEYS: tuple[Key, ...] = (
     Key("i", "next_io", "select the next IO (fixture, glue, screwdriver, light)"),
     Key("o", "toggle_io", "switch the selected IO on / off"),
     Key("w", "wait", "let the cell run for teleop.wait s (glue flows)"),
-    *(Key(str(i + 1), f"attend_{v}", f"selective attention on {v}: {VARIABLES[v]}", (PRECISION,))
-      for i, v in enumerate(ATTENTION)),
-    Key("0", "attend_none", "clear the selective attention", (PRECISION,)),
-    Key("k", "next_skill", "label what follows with the next skill (@skill)", (MODULAR,)),
-    Key("j", "previous_skill", "label what follows with the previous skill", (MODULAR,)),
-    Key("shift+right", "force_plus", "force-guarded jog in + (ForceControlAxis within teleop.force_band)",
-        (MODULAR,), label="shift+→"),
-    Key("shift+left", "force_minus", "force-guarded jog in -", (MODULAR,), label="shift+←"),
-    Key("p", "tray_pose", "ImageProcessing tray_pose: find the target part in the tray", (MODULAR,)),
-    Key("e", "pose_error", "ImageProcessing pose_error: the target part against the basal part", (MODULAR,)),
-    Key("a", "adjust", "AdjustWithResult: the MAM corrects by the last pose error", (MODULAR,)),
-    Key("r", "robot_adjust", "RobotAdjusting: the robot goes above the part tray_pose found", (MODULAR,)),
     Key("question_mark", "help", "show / hide this help", label="?"),
     Key("q", "quit", "quit; a demonstration in progress is kept, outcome interrupted"),
 )
+CLOSING = ("help", "quit")  # the generic keys listed after an experiment's
 ALIASES = {"[": "left_square_bracket", "]": "right_square_bracket", "?": "question_mark", "return": "enter"}
 
 
@@ -70,22 +57,39 @@ class KeyScriptError(ValueError):
     """A key script names an unknown key or a bad count; the message gives file and line."""
 
 
-def keymap(cell: str) -> dict[str, Key]:
-    """Key name -> Key, for the keys that work on ``cell`` (precision | modular)."""
-    return {k.key: k for k in KEYS if cell in k.cells}
+def _split(extra: Sequence[Key] = ()) -> tuple[list[Key], list[Key], list[Key]]:
+    opening = [k for k in KEYS if k.command not in CLOSING]
+    return opening, list(extra), [k for k in KEYS if k.command in CLOSING]
 
 
-def parse_keys(text: str, cell: str, source: str = "<string>") -> list[str]:
-    """The key names of a key script, repeats expanded."""
-    known, out = keymap(cell), []
+def key_table(extra: Sequence[Key] = ()) -> tuple[Key, ...]:
+    """The generic keys with an experiment's ``extra`` ones, in the order the help lists them."""
+    opening, extra, closing = _split(extra)
+    keys = (*opening, *extra, *closing)
+    taken: dict[str, str] = {}
+    for k in keys:
+        if k.key in taken:
+            raise ValueError(f"key {k.key!r} is both {taken[k.key]} and {k.command}")
+        taken[k.key] = k.command
+    return keys
+
+
+def keymap(kit) -> dict[str, Key]:
+    """Key name -> Key, for the keys that work with ``kit`` (a TeleopKit: the generic ones and its own)."""
+    return {k.key: k for k in key_table(kit.keys)}
+
+
+def parse_keys(text: str, kit, source: str = "<string>") -> list[str]:
+    """The key names of a key script for ``kit``'s cell, repeats expanded."""
+    known, out = keymap(kit), []
     for number, line in enumerate(text.splitlines(), 1):
         words = line.split("#", 1)[0].split()
         if not words:
             continue
         name = ALIASES.get(words[0], words[0])
         if name not in known:
-            raise KeyScriptError(f"{source}:{number}: unknown key {words[0]!r} for the {cell} cell; expected one "
-                                 f"of: {', '.join(known)}")
+            raise KeyScriptError(f"{source}:{number}: unknown key {words[0]!r} for the {kit.kind} cell; expected "
+                                 f"one of: {', '.join(known)}")
         count = words[1] if len(words) > 1 else "1"
         if len(words) > 2 or not count.isdigit() or int(count) < 1:
             raise KeyScriptError(f"{source}:{number}: expected `KEY [COUNT]` with COUNT a positive integer, "
@@ -94,16 +98,23 @@ def parse_keys(text: str, cell: str, source: str = "<string>") -> list[str]:
     return out
 
 
-def read_key_script(path, cell: str) -> list[str]:
+def read_key_script(path, kit) -> list[str]:
     path = Path(path)
-    return parse_keys(path.read_text(), cell, str(path))
+    return parse_keys(path.read_text(), kit, str(path))
 
 
-def help_rows(cell: str) -> list[tuple[str, str]]:
-    return [(k.shown, k.help) for k in KEYS if cell in k.cells]
+def help_rows(kit) -> list[tuple[str, str]]:
+    return [(k.shown, k.help) for k in key_table(kit.keys)]
 
 
-def markdown_table() -> str:
+def markdown_table(kits: Iterable) -> str:
+    """The key table of every kit (README's): the generic keys work on all their cells, an
+    experiment's keys on its own."""
+    kits = list(kits)
+    everywhere = ", ".join(kit.kind for kit in kits)
+    opening, _, closing = _split()
+    rows = [(k, everywhere) for k in opening] + [(k, kit.kind) for kit in kits for k in kit.keys] + \
+        [(k, everywhere) for k in closing]
     lines = ["| key | command | cells | what it does |", "|---|---|---|---|"]
-    lines += [f"| `{k.shown}` | {k.command} | {', '.join(k.cells)} | {k.help} |" for k in KEYS]
+    lines += [f"| `{k.shown}` | {k.command} | {cells} | {k.help} |" for k, cells in rows]
     return "\n".join(lines)

@@ -9,7 +9,7 @@ from urllib.parse import quote
 
 import rerun as rr
 
-from ..errors import ConfigError
+from workbench.errors import ConfigError
 
 MODES = ("serve", "connect", "off")
 

@@ -2,9 +2,11 @@
 skill label), and the cell under stepping mode with its guard rails.
 
 ``Layout`` lists what can be selected, from the cell's config (so the console can show it before a
-demonstration's cell exists); ``Selection`` is the operator's choice, kept across demonstrations
-and recorded at each start; ``Operator`` runs the operations on a cell, one key press each: the
-cell runs until the operation is done and has settled, and then stands still until the next key.
+demonstration's cell exists) and the experiment's kit (its own jog axes and IO, the attention
+variables and skill labels its keys select); ``Selection`` is the operator's choice, kept across
+demonstrations and recorded at each start; ``Operator`` runs the operations on a cell, one key press
+each: the cell runs until the operation is done and has settled, and then stands still until the
+next key. An experiment subclasses it (its kit's ``operator`` makes one per demonstration).
 """
 
 from __future__ import annotations
@@ -13,13 +15,6 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from ..amp.executor import InstructionFailed
-from ..config import SKILLS
-from .keys import ATTENTION, MODULAR
-
-ROBOT_AXES = ("x", "y", "z", "yaw")  # the modular cell's robot jogs its TCP in the world
-
-
 JOGS = {"jog_plus": 1.0, "jog_minus": -1.0}
 
 
@@ -27,35 +22,36 @@ class Refused(Exception):
     """An operation the console does not run (its message says why); nothing was recorded."""
 
 
-class GuardStop(InstructionFailed):
+class GuardStop(RuntimeError):
     """A jog stopped by a guard rail (the force limit)."""
+
+
+def cell_layout(cell) -> tuple[dict[str, tuple[str, ...]], tuple[str, ...]]:
+    """Every manipulator's axes, and the cell's IO: fixtures, dispensers, switches, lights."""
+    axes = {name: tuple(m.axes) for name, m in cell.manipulators.items()}
+    io = tuple(cell.fixtures) + tuple(n for n, d in cell.dispensers.items() if d is not None) + \
+        tuple(cell.switches) + tuple(f"light {light}" for light in cell.lights)
+    return axes, io
 
 
 @dataclass(frozen=True)
 class Layout:
-    kind: str  # precision | modular
+    kind: str  # the kit's cell kind (TeleopKit.kind)
     axes: dict[str, tuple[str, ...]]  # manipulator -> its jog axes
     revolute: dict[str, tuple[bool, ...]]  # manipulator -> which axes turn (deg) rather than slide (mm)
     io: tuple[str, ...]  # the IO the `o` key switches
+    attention: tuple[str, ...] = ()  # the variables the attend_<variable> keys toggle, in this order
+    skills: tuple[str, ...] = ()  # the labels next_skill / previous_skill cycle through (and none)
 
     @classmethod
-    def of(cls, kind: str, cell) -> "Layout":
-        if kind == MODULAR:
-            amp = cell.amp
-            axes = {amp.robot: ROBOT_AXES}
-            for where in amp.axes.values():
-                name, axis = where.split("/")
-                axes[name] = axes.get(name, ()) + (axis,)
-            io = tuple(amp.io) + tuple(f"light {light}" for light in amp.lights)
-        else:
-            axes = {name: tuple(m.axes) for name, m in cell.manipulators.items()}
-            io = tuple(cell.fixtures) + tuple(n for n, d in cell.dispensers.items() if d is not None) + \
-                tuple(cell.switches) + tuple(f"light {light}" for light in cell.lights)
+    def of(cls, kit, cell) -> "Layout":
+        """What ``kit`` (a TeleopKit) selects on the cell of config ``cell``."""
+        axes, io = (kit.layout or cell_layout)(cell)
         revolute = {}
         for name, names in axes.items():
             spec = cell.manipulators[name].axes
             revolute[name] = tuple(a == "yaw" or (a in spec and spec[a].type == "revolute") for a in names)
-        return cls(kind, axes, revolute, io)
+        return cls(kit.kind, axes, revolute, io, tuple(kit.attention), tuple(kit.skills))
 
 
 @dataclass
@@ -64,8 +60,8 @@ class Selection:
     axis: str = ""
     step: int = 1  # index into teleop.steps_mm / steps_deg
     io: str = ""
-    attention: list[str] = field(default_factory=list)  # precision: the attended variables
-    skill: str = ""  # modular: the @skill label of what follows ("" = none)
+    attention: list[str] = field(default_factory=list)  # the attended variables (of layout.attention)
+    skill: str = ""  # the skill label of what follows (of layout.skills; "" = none)
 
     def fit(self, layout: Layout, steps: int) -> "Selection":
         """Made valid for ``layout``: unknown names fall back to the first ones."""
@@ -76,7 +72,7 @@ class Selection:
         if self.io not in layout.io:
             self.io = layout.io[0] if layout.io else ""
         self.step = min(max(self.step, 0), steps - 1)
-        self.attention = [a for a in ATTENTION if a in self.attention]
+        self.attention = [a for a in layout.attention if a in self.attention]
         return self
 
     def as_dict(self) -> dict:
@@ -104,9 +100,9 @@ class Selection:
         elif command.startswith("attend_"):
             variable = command[len("attend_"):]
             chosen = set(self.attention) ^ {variable} if variable != "none" else set()
-            self.attention = [a for a in ATTENTION if a in chosen]
+            self.attention = [a for a in layout.attention if a in chosen]
         elif command in ("next_skill", "previous_skill"):
-            self.skill = _cycle(["", *SKILLS], self.skill, command == "next_skill")
+            self.skill = _cycle(["", *layout.skills], self.skill, command == "next_skill")
         else:
             return False
         return True
@@ -120,6 +116,8 @@ def _cycle(items: list[str], current: str, forward: bool) -> str:
 class Operator:
     """Operations on one demonstration's cell. Subclasses record them (Algorithm 1's states, or
     AMP instructions) and implement ``operate(command)``, which returns a message ("" = done)."""
+
+    guard_stop: type[GuardStop] = GuardStop  # what a tripped guard raises (a subclass may also be its own failure)
 
     def __init__(self, cell, teleop, layout: Layout, selection: Selection, tick, emit):
         self.cell, self.cfg, self.layout, self.sel = cell, teleop, layout, selection
@@ -159,7 +157,7 @@ class Operator:
         f = self.force()
         if f > self.cfg.force_limit and f > self.start_force + 1e-3:
             self.tripped = True
-            raise GuardStop(f"force limit: {f:.3f} N > teleop.force_limit {self.cfg.force_limit:g} N; "
+            raise self.guard_stop(f"force limit: {f:.3f} N > teleop.force_limit {self.cfg.force_limit:g} N; "
                             "the jog stopped")
 
     def begin(self) -> None:

@@ -4,25 +4,29 @@ each recorded by the same recorder as a scripted one (``record_demo``), plus the
 recording or key script holds. The cell runs only inside an operation, so the same keys on the
 same config and seed give the same demonstration, however fast they come.
 
-The run directory is a recorded run like `workbench record`'s: ``demo_NNN.mcap/.rrd``,
-``run.json`` (written after every demonstration) and, on the modular cell, ``scripts/demo_NNN.amp``.
-A discarded demonstration's files move to ``discarded/`` and its number is used again.
+The run directory is a recorded run like `workbench record`'s (``workbench.record.rundir.RunDir``):
+``demo_NNN.mcap/.rrd``, ``run.json`` (written after every demonstration) and what the operator
+writes beside them (the teach pendant's ``scripts/demo_NNN.amp``). A discarded demonstration's files
+move to ``discarded/`` and its number is used again.
+
+What is the experiment's (its keys, operator, labels, start) comes in its ``TeleopKit``
+(``workbench.experiment``), which the app passes in.
 """
 
 from __future__ import annotations
 
-import json
 import queue
 import shutil
 import threading
 from pathlib import Path
 
-from ..demo.scripted import DemoFailed
-from ..record.reader import Recording
-from ..record.recorder import record_demo
-from ..record.writer import Writer
-from .keys import MODULAR, PRECISION, keymap, read_key_script
-from .operator import Layout, Selection
+from workbench.errors import DemoFailed, RecordingError
+from workbench.record.reader import Recording
+from workbench.record.recorder import record_demo
+from workbench.record.rundir import RunDir
+from workbench.record.writer import Writer
+from workbench.teleop.keys import keymap, read_key_script
+from workbench.teleop.operator import Layout, Selection
 
 END = None  # the end of the input: the console closed, or a replay ran out
 INPUT = "/teleop/input"
@@ -30,10 +34,6 @@ INPUT = "/teleop/input"
 
 class Discarded(DemoFailed):
     pass
-
-
-def cell_kind(cfg) -> str:
-    return PRECISION if cfg.demo.name == "precision" else MODULAR
 
 
 class TeleopTeacher:
@@ -44,10 +44,7 @@ class TeleopTeacher:
     def __init__(self, session: "TeleopSession", cell, rng, stem: Path):
         self.session, self.cell, self.stem = session, cell, stem
         cfg = session.cfg
-        if session.kind == PRECISION and cfg.teleop.start_pose:  # as a scripted demonstration of the task starts
-            from ..demo.precision_teacher import TASKS, start_pose
-
-            start_pose(cell, cfg.precision, TASKS[cfg.precision.task][0], rng, wide=False)
+        session.kit.prepare(cell, cfg, rng)  # e.g. the start pose a scripted demonstration has
 
     def run(self, tick, phase, emit) -> dict:
         s = self.session
@@ -64,7 +61,7 @@ class TeleopTeacher:
             s.last_demo_status = operator.status()
             summary = operator.finish()
             s.operator = None
-        return {"inserted": True, "finished_by": outcome, **summary}
+        return {"inserted": True, "finished_by": outcome, **summary}  # the operator's word: success
 
     def _operate(self, operator, emit) -> str:
         s, index = self.session, 0
@@ -96,14 +93,16 @@ class TeleopTeacher:
 
 
 class TeleopSession:
-    def __init__(self, cfg, out_dir: Path, first_demo: int = 0, selection: Selection | None = None,
+    def __init__(self, cfg, out_dir: Path, kit, first_demo: int = 0, selection: Selection | None = None,
                  live: str = ""):
-        self.cfg, self.out_dir, self.live = cfg, Path(out_dir), live
-        self.kind = cell_kind(cfg)
-        self.layout = Layout.of(self.kind, cfg.cell)
+        """``kit``: the experiment's TeleopKit (``Experiment.teleop()`` of ``cfg.demo.name``'s experiment)."""
+        self.cfg, self.out_dir, self.kit, self.live = cfg, Path(out_dir), kit, live
+        self.run_dir = RunDir(out_dir)
+        self.kind = kit.kind
+        self.layout = Layout.of(kit, cfg.cell)
         self.steps = min(len(cfg.teleop.steps_mm), len(cfg.teleop.steps_deg))
         self.selection = (selection or Selection(step=cfg.teleop.step)).fit(self.layout, self.steps)
-        self.keys = keymap(self.kind)
+        self.keys = keymap(kit)
         self.inputs: queue.Queue = queue.Queue()
         self.demo, self.operator = first_demo, None
         self.last_demo_status: dict = {}  # the operator's status as the last demonstration ended
@@ -147,19 +146,15 @@ class TeleopSession:
 
     # -- demonstrations ---------------------------------------------------------------------------
     def operator_for(self, cell, tick, emit, stem: Path):
-        if self.kind == PRECISION:
-            from .precision import PrecisionOperator
-
-            return PrecisionOperator(cell, self.cfg, self.layout, self.selection, tick, emit)
-        from .pendant import PendantOperator
-
-        return PendantOperator(cell, self.cfg, self.layout, self.selection, tick, emit,
-                               stem.parent / "scripts" / f"{stem.name}.amp")
+        return self.kit.operator(cell, self.cfg, self.layout, self.selection, tick, emit, stem)
 
     def __enter__(self) -> "TeleopSession":
         """Start the writer process (before a console takes over the terminal's file descriptors)."""
         self.out_dir.mkdir(parents=True, exist_ok=True)
         self.writer = Writer(self.cfg.record.queue_size)
+        # until the writer has started it holds messages back, and in stepping mode nothing more is
+        # sent while the operator thinks: wait, so a demonstration's files open as it starts
+        self.writer.wait_ready()
         return self
 
     def __exit__(self, *exc) -> None:
@@ -187,7 +182,7 @@ class TeleopSession:
 
     def _record(self, writer) -> bool:
         """One demonstration; False once the operator quit (or the input ended) during it."""
-        stem = self.out_dir / f"demo_{self.demo:03d}"
+        stem = self.run_dir.demo_stem(self.demo)
         teacher = (self.cfg.cell, lambda cell, rng, stem: TeleopTeacher(self, cell, rng, stem))
         try:
             summary = record_demo(self.cfg, self.demo, stem, writer, teacher=teacher, live=self.live)
@@ -218,28 +213,26 @@ class TeleopSession:
         self.run_info["demos"].append(summary)
         if interrupted:
             self.run_info["interrupted"] = True
-        (self.out_dir / "run.json").write_text(json.dumps(self.run_info, indent=2))
+        self.run_dir.write_summary(self.run_info)
         self.demo += 1
 
     def _discard(self, stem: Path) -> None:
-        bin_dir = self.out_dir / "discarded"
+        bin_dir = self.run_dir.discarded
         bin_dir.mkdir(exist_ok=True)
         n = sum(1 for _ in bin_dir.glob(f"{stem.name}_*.mcap"))
-        for path in [stem.with_suffix(".mcap"), stem.with_suffix(".rrd"), stem.parent / "scripts" / f"{stem.name}.amp"]:
+        for path in [stem.with_suffix(".mcap"), stem.with_suffix(".rrd"), self.run_dir.script(stem.name)]:
             if path.exists():
                 shutil.move(str(path), bin_dir / f"{stem.name}_{n}{path.suffix}")
 
 
-def replay_source(path, kind: str) -> dict:
+def replay_source(path, kit) -> dict:
     """The keys to feed back: a recording's ``/teleop/input`` (with the selection it started with,
-    its demo number and its recorded config) or a key script's."""
+    its demo number and its recorded config) or a key script's (for ``kit``'s keys)."""
     path = Path(path)
     if path.suffix != ".mcap":
-        return {"keys": read_key_script(path, kind), "selection": None, "demo": 0, "config": None}
+        return {"keys": read_key_script(path, kit), "selection": None, "demo": 0, "config": None}
     with Recording.open(path) as rec:
         if INPUT not in rec.topics:
-            from ..errors import RecordingError
-
             raise RecordingError(f"{path}: no {INPUT} messages; expected a recording of `workbench teleop`")
         messages = [m.payload for m in rec.messages(INPUT)]
         demo = next(int(e["demo"]) for e in rec.events() if e.get("event") == "demo_start")

@@ -60,7 +60,7 @@ import cv2
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from .template import to_gray
+from workbench.vision.template import to_gray
 
 ENDS = ("bottom", "top")
 RENDER_OFFSET = (0.5, -0.5)  # px: where TinyRenderer draws a point relative to Camera.project

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .features import Tracker, ground_truth
+from workbench.vision.features import Tracker, ground_truth
 
 ENDS = ("bottom", "top")  # object 1, object 2
 

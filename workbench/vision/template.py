@@ -26,7 +26,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from ..units import wrap_deg
+from workbench.units import wrap_deg
 
 FORMAT = "workbench.vision.template/1"
 MIN_CONTRAST = 1.0  # gray levels: std of a taught pattern below this is a flat crop

@@ -1,0 +1,121 @@
+"""Seed 001's compliant motion controller (eq. 13), its stiffness modulation (eq. 14, the
+stiffness profile, constant) and the contact physics the insertion study stands on."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pybullet as p
+import pytest
+
+from workbench.cell import Cell
+from workbench.control.stiffness import (ConstantStiffness, ForceConstraint, StiffnessProfile, compliant_step,
+                                         fit_profile, force_constraint_factor, modulation, profile_factors,
+                                         window_variance)
+from workbench.experiments.precision.teacher import end_point, move_by, settle_all, wait_for
+
+
+def test_eq14_high_inside_the_band_low_beyond_three_sigma():
+    sigma = np.array([10.0, 10.0, 10.0])
+    g = force_constraint_factor(np.array([0.0, 10.0, -30.0]), sigma)
+    assert g[0] == pytest.approx(1 - 1 / (1 + math.exp(4)))  # 0.982
+    assert g[1] == pytest.approx(1 - 1 / (1 + math.exp(2)))  # 0.881 at |e| = σ
+    assert g[2] == pytest.approx(1 - 1 / (1 + math.exp(-2)))  # 0.119 at 3σ, either sign
+    assert force_constraint_factor(np.array([20.0]), np.array([10.0]))[0] == pytest.approx(0.5)
+    e = np.linspace(0, 60, 61)
+    assert np.all(np.diff(force_constraint_factor(e, np.full_like(e, 10.0))) < 0)  # decreasing in |e|
+    assert ForceConstraint().factor(None, [5.0, 0, 0], [0.0, 0, 0], sigma)[0] == pytest.approx(
+        force_constraint_factor(np.array([5.0]), np.array([10.0]))[0])
+    assert np.all(ConstantStiffness().factor(None, [99.0, 0, 0], [0.0, 0, 0], sigma) == 1.0)
+
+
+def test_eq13_against_a_hand_computed_step():
+    # x: 0 + 0.5·(2 - 0) + 0.5·(30 - 0)/10 = 2.5; y: pure position control, no motion asked;
+    # z: -100 + 0.25·(-180 + 100) + 0.75·(5 - 10)/10 = -120.375
+    out = compliant_step([0.0, 0.0, -100.0], [2.0, 0.0, -180.0], [30.0, 0.0, 5.0], [0.0, 0.0, 10.0],
+                         [0.5, 1.0, 0.25], 10.0)
+    assert out == pytest.approx([2.5, 0.0, -120.375])
+    # Γ = 0: pure force control, the step gives way by (f - f_r)/k whatever the DS asks
+    assert compliant_step([0.0] * 3, [5.0] * 3, [20.0, 0, 0], [0.0] * 3, [0.0] * 3, 10.0) == pytest.approx([2.0, 0, 0])
+
+
+def test_stiffness_profile_criterion():
+    demos = np.array([[[0.0], [0.0], [3.0], [0.0], [0.0]], [[0.0], [0.0], [1.0], [0.0], [0.0]]])
+    assert window_variance(demos, 5)[2, 0] == pytest.approx(np.var([3.0, 1.0]) / 5)  # one of 5 steps differs
+    assert window_variance(demos, 5)[0, 0] == pytest.approx(np.var([3.0, 1.0]) / 3)  # clipped window
+    t = np.arange(40.0)
+    # two demonstrations: the same motion (z steadily down, x from two starts converging), the
+    # force agreeing before contact (t < 20) and disagreeing in it
+    motions = [np.c_[(1 - t / 39) * a, t * 0, -10 * (39 - t)] for a in (-5.0, 5.0)]
+    forces = [np.c_[t * 0, t * 0, np.where(t > 20, b * (t - 20), 0.0)] for b in (1.0, 3.0)]
+    g = profile_factors(motions, forces)
+    assert len(g) == 2 and g[0].shape == (40, 3) and np.all((g[0] >= 0) & (g[0] <= 1))
+    assert g[0][35, 2] > 0.5  # in contact the demos agree on z, not on fz: stiff
+    assert g[0][2, 0] < 0.5  # x starts apart while fx agrees (zero): compliant
+    assert g[0][35, 0] > g[0][2, 0]  # and stiffens as the starts converge
+
+
+def test_stiffness_profile_estimator_is_the_modulation():
+    t = np.arange(40.0)
+    motions = [np.c_[(1 - t / 39) * a, t * 0, -10 * (39 - t)] for a in (-5.0, 5.0)]
+    forces = [np.c_[t * 0, t * 0, np.where(t > 20, b * (t - 20), 0.0)] for b in (1.0, 3.0)]
+    profile = fit_profile(motions, forces, 2, 0)
+    assert isinstance(profile, StiffnessProfile) and profile.get_params()["n_components"] == 2
+    same = StiffnessProfile(n_components=2, random_state=0).fit(motions, forces)
+    np.testing.assert_array_equal(profile.predict([0.0, 100.0]), same.predict([0.0, 100.0]))
+
+    class Learned:
+        name = "insert"
+    Learned.profile = profile
+    assert modulation("stiffness_profile", Learned) is profile
+    g = profile.factor(motions[0][35], None, None, None)
+    assert g.shape == (3,) and np.all((g >= 0) & (g <= 1))
+    with pytest.raises(ValueError, match=r"forces\[1\]: shape \(39, 3\), expected \(40, 3\)"):
+        StiffnessProfile().fit(motions, [forces[0], forces[1][1:]])
+
+
+def test_modulation_names(config):
+    class Learned:
+        name, profile = "insert", None
+    assert modulation("proposed", Learned).name == "proposed"
+    with pytest.raises(ValueError, match="no learned stiffness profile"):
+        modulation("stiffness_profile", Learned)
+    with pytest.raises(ValueError, match="expected one of proposed, stiffness_profile, constant"):
+        modulation("impedance", Learned)
+
+
+def _descend(config, tilt_deg: float) -> dict:
+    """The sleeve aligned 0.3 mm over the cavity (tilted by manipulator 3), then stepped down
+    2.9 mm under position control; the contact normal forces and the depth reached."""
+    cfg = config("experiment=insertion_stiffness")
+    with Cell(cfg.physics, cfg.cell, seed=0) as cell:
+        sleeve, cavity = cell.parts["sleeve"], cell.parts["cavity"]
+        m1 = cell.manipulators["m1"]
+        cell.manipulators["m3"].move(rx=tilt_deg)
+        settle_all(cell)
+        for _ in range(3):
+            error = end_point(cavity, "top") + [0, 0, 0.3] - end_point(sleeve, "bottom")
+            move_by(m1, **dict(zip("xyz", error)))
+            settle_all(cell)
+        normal = []
+        for _ in range(29):
+            move_by(m1, z=-0.1)
+            wait_for(cell, cell.step, ("m1",), 0.05)
+            normal.append(sum(c[9] for c in p.getContactPoints(sleeve.body, cavity.body, physicsClientId=cell.client)))
+        depth = end_point(cavity, "top")[2] - end_point(sleeve, "bottom")[2]
+    return {"depth": depth, "normal": np.array(normal)}
+
+
+def test_aligned_sleeve_slides_over_the_cavity_without_force(config):
+    run = _descend(config, 0.0)
+    assert run["depth"] > 2.55  # 2.6 mm commanded below the cavity's top (10 µm diametral clearance)
+    assert run["normal"].max() < 1.0  # mN
+
+
+@pytest.mark.slow  # 29 position steps into the cavity with contact: 13-18 s
+def test_tilted_sleeve_presses_on_the_walls(config):
+    run = _descend(config, 0.5)
+    engaged = run["normal"][15:]  # over 1.2 mm deep: a 0.5° tilt needs 10 µm per 1.15 mm
+    assert 10.0 < engaged.max() < 1000.0  # mN: tens to hundreds
+    assert np.all(np.diff(engaged) > -5.0)  # rising with depth (within the filter's jitter)

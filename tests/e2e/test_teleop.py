@@ -1,0 +1,208 @@
+"""`workbench teleop` end to end: the teach pendant's and the console's demonstrations learned by
+`workbench learn`, the console in a real pty stopped mid-demonstration, and the live Rerun stream."""
+
+from __future__ import annotations
+
+import json
+import os
+import pty
+import select
+import signal
+import socket
+import subprocess
+import threading
+import time
+import urllib.request
+
+import pytest
+import rerun as rr
+
+from tests.conftest import VENV_BIN
+from tests.helpers import run_keys, teleop_config
+from workbench.apps.teleop import teleop_kit
+from workbench.experiments.amp_hmm import parse_file
+from workbench.experiments.amp_hmm.segment import segments as amp_segments
+from workbench.record.reader import Recording
+from workbench.teleop.live import LiveView
+from workbench.teleop.session import TeleopSession
+
+pytestmark = pytest.mark.slow
+
+
+def test_pendant_records_amp_instructions_that_the_learners_and_run_script_take(tmp_path):
+    keys = """n
+right         # a jog, then discarded
+delete
+n
+k             # @skill grasp
+right 2       # the robot's TCP x + 1 mm, twice: RobotMove to taught points
+down 2        # z
+left          # RobotMove z - 1 mm
+k             # @skill handover
+tab           # the MAM
+right         # AxisMove 1
+i 4           # light upper
+o             # LightSource upper on
+p             # ImageProcessing tray_pose
+enter
+q
+"""
+    run = run_keys(tmp_path, keys, cell="modular")
+    summary = json.loads((run / "run.json").read_text())
+    assert [(d["demo"], d["outcome"]) for d in summary["demos"]] == [(0, "success")]
+    with Recording.open(run / "discarded" / "demo_000_0.mcap") as rec:  # kept, out of the way
+        assert [m.payload["name"] for m in rec.messages("/amp/instruction")] == ["RobotMove"]
+    mcap = run / "demo_000.mcap"
+    with Recording.open(mcap) as rec:
+        records = [m.payload for m in rec.messages("/amp/instruction")]
+    assert [(r["motion"], r["skill"], r["outcome"]) for r in records] == [
+        (1, "grasp", "ok"), (1, "grasp", "ok"), (1, "grasp", "ok"), (2, "handover", "ok"), (8, "handover", "ok"),
+        (9, "handover", "ok")]
+    assert records[3]["args"] == {"axis": 1, "position": 1.0, "speed": 50.0}
+    assert [(s.skill, s.motions) for s in amp_segments(mcap)] == [("grasp", (1, 1, 1)), ("handover", (2, 8, 9))]
+    script = parse_file(run / "scripts" / "demo_000.amp")  # the teach pendant's program
+    assert [(i.name, i.args, i.skill) for i in script] == [(r["name"], r["args"], r["skill"]) for r in records]
+    assert list(script.points) == ["p1", "p2", "p3"]
+    learned = subprocess.run([str(VENV_BIN / "workbench"), "learn", f"run={run}"], capture_output=True, text=True)
+    assert learned.returncode == 0, learned.stderr[-2000:]
+    assert (run / "models" / "grasp" / "hmm.json").is_file() and (run / "models" / "handover" / "hmm.json").is_file()
+
+
+def test_two_console_demonstrations_learn_a_skill(tmp_path):
+    demo = "1\n2\n3\n4\nright 3\n0\n5\n6\ndown 2\nleft 3\nenter\n"  # align in x, then down in z
+    run = run_keys(tmp_path, "n\n" + demo + "n\ndown\n" + demo + "q\n")  # the second starts on z: back to x
+    learned = subprocess.run([str(VENV_BIN / "workbench"), "learn", f"run={run}"], capture_output=True, text=True)
+    assert learned.returncode == 0, learned.stderr[-2000:]
+    summary = json.loads((run / "models" / "skill" / "summary.json").read_text())
+    assert [(a["name"], a["action_class"], a["controllers"], len(a["demos"])) for a in summary["actions"]] == [
+        ("pose alignment", "image_feature_guided", ["m1"], 2), ("compliant insertion", "force_constrained", ["m1"], 2)]
+
+
+class Terminal:
+    """The master side of a pty, drained all the time (a full pty would block the console); it
+    keeps the last TAIL bytes the console wrote."""
+
+    TAIL = 1 << 16
+
+    def __init__(self, fd: int):
+        self.fd, self.tail = fd, b""
+        threading.Thread(target=self._drain, daemon=True).start()
+
+    def _drain(self) -> None:
+        while True:
+            try:
+                if select.select([self.fd], [], [], 0.2)[0]:
+                    self.tail = (self.tail + os.read(self.fd, 65536))[-self.TAIL:]
+            except OSError:  # the console closed the terminal
+                return
+
+    def wait_for(self, needle: bytes, seconds: float) -> None:
+        deadline = time.time() + seconds
+        while needle not in self.tail:
+            assert time.time() < deadline, f"the console never showed {needle!r}; it showed: {self.tail[-800:]!r}"
+            time.sleep(0.2)
+
+
+def _exit_code(pid: int, seconds: float = 60) -> int:
+    """The child's exit code; killed if it has not exited within ``seconds``."""
+    deadline = time.time() + seconds
+    while time.time() < deadline:
+        done, status = os.waitpid(pid, os.WNOHANG)
+        if done:
+            return os.waitstatus_to_exitcode(status)
+        time.sleep(0.2)
+    os.kill(pid, signal.SIGKILL)
+    return os.waitstatus_to_exitcode(os.waitpid(pid, 0)[1])
+
+
+@pytest.mark.parametrize("stop", ["ctrl+c", "SIGTERM"])
+def test_console_in_a_real_terminal_keeps_the_demonstration_when_stopped(tmp_path, stop):
+    """`workbench teleop` in a pty: keys typed as a terminal sends them; Ctrl-C, or SIGTERM, mid-demo."""
+    run_dir = tmp_path / "run"
+    pid, fd = pty.fork()
+    if pid == 0:  # the child: the console, on this terminal
+        os.environ.update(TERM="xterm-256color", COLUMNS="160", LINES="50")
+        os.execv(str(VENV_BIN / "workbench"), ["workbench", "teleop", "teleop.live=off", f"hydra.run.dir={run_dir}"])
+    terminal = Terminal(fd)
+    try:
+        terminal.wait_for(b"press n", 120)
+        time.sleep(1.0)  # the console's input thread reads the terminal in raw mode by now
+        os.write(fd, b"n")
+        deadline = time.time() + 120
+        while not (run_dir / "demo_000.mcap").exists():
+            assert time.time() < deadline, "the demonstration did not start"
+            time.sleep(0.2)
+        for key in (b"5", b"6", b"\x1b[B", b"\x1b[B", b"\x1b[D"):  # m, f; down, down (axis z); left (jog)
+            os.write(fd, key)
+            time.sleep(0.3)
+        time.sleep(2.0)
+        if stop == "ctrl+c":
+            os.write(fd, b"\x03")
+        else:
+            os.kill(pid, 15)
+        terminal.wait_for(b"demonstrations in", 120)
+    finally:
+        code = _exit_code(pid)
+        os.close(fd)
+    assert code == 0
+    run = json.loads((run_dir / "run.json").read_text())
+    assert [d["outcome"] for d in run["demos"]] == ["interrupted"] and run["interrupted"]
+    mcap = run_dir / "demo_000.mcap"
+    with Recording.open(mcap) as rec:
+        keys = [(m.payload["key"], m.payload["command"]) for m in rec.messages("/teleop/input")]
+        # the quit as the operator gave it: ctrl+c is q; SIGTERM ends the input (no key)
+        assert [k for k, _ in keys] == ["n", "5", "6", "down", "down", "left", "q" if stop == "ctrl+c" else ""]
+        assert keys[-1][1] == "quit"
+        assert rec.events()[-1] == {**rec.events()[-1], "event": "demo_end", "outcome": "interrupted"}
+        assert len(list(rec.messages("/demo/state"))) == 2  # t = 0 and after the jog
+    check = subprocess.run([str(VENV_BIN / "rerun"), "mcap", "check", str(mcap)], capture_output=True, text=True)
+    assert check.returncode == 0, check.stdout
+    assert "/teleop/input" in rr.chunk.RrdReader(mcap.with_suffix(".rrd")).stream().collect().reader(
+        index="step").to_pandas().columns.str.split(":").str[0].tolist()
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _wait_until_still(path, seconds: float = 60) -> None:
+    """Until the file has stopped growing for 2 s."""
+    deadline, last, still = time.time() + seconds, -1, 0
+    while still < 4 and time.time() < deadline:
+        size = path.stat().st_size if path.exists() else -1
+        still, last = (still + 1 if size == last and size > 0 else 0), size
+        time.sleep(0.5)
+
+
+@pytest.mark.filterwarnings("ignore:RRD file has no footer")  # what the CLI's --save writes
+def test_live_view_serves_the_web_viewer_and_streams_each_demonstration(tmp_path):
+    cfg = teleop_config(tmp_path, "teleop.live=serve", f"teleop.grpc_port={_free_port()}",
+                        f"teleop.web_port={_free_port()}")
+    view = LiveView(cfg.teleop)
+    assert view.page.startswith(f"http://localhost:{cfg.teleop.web_port}/?url=rerun%2Bhttp")
+    with urllib.request.urlopen(view.page.replace("localhost", "127.0.0.1"), timeout=10) as page:
+        assert page.status == 200 and b"<html" in page.read().lower()
+    saved = tmp_path / "live.rrd"  # a viewer that saves what it is sent: the Rerun CLI's --save
+    viewer = subprocess.Popen([str(VENV_BIN / "rerun"), "--port", str(_free_port()), "--save", str(saved), view.url],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    try:
+        with TeleopSession(cfg, tmp_path / "run", teleop_kit(cfg), live=view.url) as session:
+            for key in ["n", "5", "6", "down", "down", "left", "enter", "q"]:
+                session.put(key)
+            session.run()
+        _wait_until_still(saved)
+        viewer.send_signal(signal.SIGINT)  # the viewer saves its file and exits
+        _, err = viewer.communicate(timeout=60)
+    finally:
+        viewer.kill()
+        view.close()
+    assert saved.is_file(), err.decode()[-1500:]
+    reader = rr.chunk.RrdReader(saved)
+    demo = next(r for r in reader.recordings() if r.recording_id == "teleop_precision-seed0-demo0")
+    live = reader.stream(store=demo).collect().reader(index="step").to_pandas()
+    recorded = rr.chunk.RrdReader(tmp_path / "run" / "demo_000.rrd").stream().collect().reader(index="step").to_pandas()
+    for column in ("/teleop/input:TextLog:text", "/demo/state/m:Scalars:scalars", "/wrench/m3/force:Scalars:scalars"):
+        assert column in live.columns, column
+    assert live["step"].max() == recorded["step"].max()  # the whole demonstration went live

@@ -1,0 +1,246 @@
+"""Seed 001's action execution (Algorithm 2) and the skill's finite state machine.
+
+Each action instance reads the current state from the sensing system, transforms it into its
+reference frame, subtracts the target, updates the state by its dynamical system, infers the
+coupled state, adds the target back, transforms back and sends both as references to the lower
+controllers; it stops when ||ξ(t+1) - ξ(t)|| < ε. The FSM runs the actions in order, moving on
+when one succeeds. Executions are recorded like demonstrations (``/demo/attention``,
+``/demo/segment``, ``/demo/state`` with the references sent as ``ref_*``), so the same readers,
+segmenters and reports apply.
+
+``simulate`` is the simulation mode of section V.C: perfect tracking from the start images, the
+predicted trajectories drawn on them.
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+from workbench.control.stiffness import compliant_step, modulation
+from workbench.control.visual import AttitudeController, PositionController, triangulate
+from workbench.experiments.precision.action_models import frames_on, image_state, load_skill
+from workbench.experiments.precision.actions import ATTENTION
+from workbench.experiments.precision.attention import AttentionLog, Stage
+from workbench.experiments.precision.teacher import (
+    TASKS,
+    VIEWS,
+    encoders,
+    end_point,
+    move_by,
+    sensor_reading,
+    start_pose,
+    view_images,
+    wait_for,
+    world_force,
+)
+from workbench.vision.epipolar import projection
+from workbench.vision.features import fold_theta
+from workbench.vision.frames import EpipolarState
+from workbench.vision.objects import TwoViews
+
+
+def image_references(action, F, values: dict, x_next: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Back from the action's frames to the images: object 1's reference [u1, v1, u2, v2] px (v1 by
+    eq. 11) and object 2's reference axis angles [θ1, θ2] (deg), for the next DS state x_next
+    (relative to the target)."""
+    on2, on1 = frames_on(values["Ip2"], values["Id2"]), frames_on(values["Ip1"], values["Id1"])
+    full = EpipolarState(F, *on2).complete(x_next + np.asarray(action.target))
+    px = np.r_[on2[0].from_frame(full[:2]), on2[1].from_frame(full[2:])]
+    phi = action.coupled.infer(x_next)
+    theta = np.array([fold_theta(np.array([np.cos(np.radians(a)), -np.sin(np.radians(a))]))
+                      for a in (on1[i].angle_from_frame(phi[i]) for i in (0, 1))])
+    return px, theta
+
+
+def simulate(action, values: dict, n_steps: int = 200, eps: float = 0.3) -> dict:
+    """Simulation mode: the lower controllers track perfectly and object 2 stands still, so the
+    DS runs on its own from the state at ``values`` (the start images' features). Returns the
+    predicted ξ, object 1's pixel trajectory in each view and object 2's angles."""
+    F = np.asarray(action.params["F"])
+    xi, _ = image_state(F, *(np.asarray(values[k]) for k in ("Ip1", "Id1", "Ip2", "Id2")))
+    target = np.asarray(action.target)
+    x = xi - target
+    xs, pxs, thetas = [xi], [np.asarray(values["Ip1"], float)], [np.asarray(values["Id2"], float)]
+    current = dict(values)
+    for _ in range(n_steps):
+        x_next = x + action.seds.predict(x[None])[0]
+        px, theta = image_references(action, F, current, x_next)
+        current = {**current, "Ip1": px.tolist(), "Id2": theta.tolist()}
+        xs.append(x_next + target)
+        pxs.append(px)
+        thetas.append(theta)
+        if np.linalg.norm(x_next - x) < eps:
+            break
+        x = x_next
+    return {"xi": np.array(xs), "px": np.array(pxs), "theta": np.array(thetas)}
+
+
+def draw(image: np.ndarray, points: np.ndarray, color=(255, 0, 255)) -> np.ndarray:
+    """The image with a trajectory (n, 2 px) drawn on it: a polyline, the start and end marked."""
+    out = np.ascontiguousarray(image.copy())
+    pts = np.round(np.asarray(points) * 4).astype(np.int32)  # 2 bits of sub-pixel precision
+    cv2.polylines(out, [pts.reshape(-1, 1, 2)], False, color, 1, cv2.LINE_AA, shift=2)
+    cv2.circle(out, tuple(int(v) for v in np.round(points[0])), 3, (0, 200, 0), 1, cv2.LINE_AA)
+    cv2.circle(out, tuple(int(v) for v in np.round(points[-1])), 3, color, -1, cv2.LINE_AA)
+    return out
+
+
+def executor_teacher(cfg):
+    """What the recorder runs for an execution of ``cfg.demo.skill``: the cell and the executor."""
+    return cfg.cell, lambda cell, rng, stem: SkillExecutor(cell, cfg, rng, cfg.demo.skill)
+
+
+class SkillExecutor:
+    """Runs a learned skill (``workbench learn``'s models/skill) on the precision cell, from a
+    seeded start pose like a demonstration's. ``evaluate`` settings: stages, stop_threshold,
+    max_steps, perturb_step, perturb_lift, gains."""
+
+    capture = None  # set by the recorder
+
+    def __init__(self, cell, cfg, rng: np.random.Generator, skill_dir):
+        self.cell, self.ev, self.rng, self.settle = cell, cfg.evaluate, rng, cfg.precision.settle
+        self.actions = load_skill(skill_dir)
+        if self.ev.stages > 0:
+            self.actions = self.actions[: self.ev.stages]
+        stages = TASKS[cfg.precision.task]
+        self.start = start_pose(cell, cfg.precision, stages[0], rng, wide=True, attitude=list(self.ev.attitude) or None)
+        self.vision = TwoViews([cell.cameras[v] for v in VIEWS])
+        self.result: dict = {"task": cfg.precision.task, "start": self.start, "actions": [],
+                             "stiffness_method": self.ev.stiffness_method}
+
+    def _wait(self, tick, names) -> None:
+        wait_for(self.cell, tick, names, self.settle)
+
+    def _move(self, name: str, **delta) -> None:
+        move_by(self.cell.manipulators[name], **delta)
+
+    def run(self, tick, phase, emit) -> dict:
+        log = AttentionLog(emit, lambda: self.cell.time)
+        self.tare = sensor_reading(self.cell)
+        ok = True
+        try:
+            for action in self.actions:  # the FSM: the next node once this action has succeeded
+                phase(action.name)
+                log.attend(Stage(action.name, ATTENTION[action.action_class], tuple(action.controllers),
+                                 tuple(action.objects.get(k, "") for k in sorted(action.objects))))
+                run = {"image_feature_guided": self._image_action, "force_constrained": self._force_action,
+                       "grip": self._grip_action, "glue": self._glue_action}[action.action_class]
+                outcome = run(action, log, tick)
+                self.result["actions"].append({"index": action.index, "name": action.name, **outcome})
+                if not outcome["ok"]:
+                    ok = False
+                    break
+        finally:
+            log.close()
+        first = self.actions[0].objects
+        self.result.update(assembly_state(self.cell, first["1"], first["2"]), inserted=ok,
+                           outcome="success" if ok else "failed")
+        return self.result
+
+    # -- image feature guided motion (section V.C) --------------------------------------------
+    def _image_action(self, action, log, tick) -> dict:
+        cell, ev = self.cell, self.ev
+        parts = [cell.parts[action.objects[k]] for k in ("1", "2")]
+        self.vision.start(*parts)
+        F = np.asarray(action.params["F"])
+        Ps = [projection(cell.cameras[v]) for v in VIEWS]
+        mover = action.controllers[0]
+        position = PositionController(*Ps, gain=ev.position_gain)
+        attitude = None
+        if "m3" in action.controllers:
+            attitude = AttitudeController(*Ps, cell.manipulators["m3"].cfg, gain=ev.attitude_gain)
+        target, ref = np.asarray(action.target), {}
+        perturb = ev.perturb_step if action.index == 0 else -1
+        for t in range(ev.max_steps):
+            if t == perturb:  # object 2 lifted suddenly (Fig. 9)
+                self._move("m3", z=ev.perturb_lift)
+                self._wait(tick, ("m3",))
+            values = self.vision.read(view_images(cell, self.capture))
+            if values is None:
+                return {"ok": False, "steps": t, "error": "the vision lost the objects"}
+            xi, _ = image_state(F, *(np.asarray(values[k]) for k in ("Ip1", "Id1", "Ip2", "Id2")))
+            log.state(values, xi=xi.tolist(), **ref)
+            x = xi - target
+            x_next = x + action.seds.predict(x[None])[0]
+            if np.linalg.norm(x_next - x) < ev.stop_threshold:
+                return {"ok": True, "steps": t, "final_xi": xi.tolist(), "error_px": (xi - target).tolist()}
+            px, theta = image_references(action, F, values, x_next)
+            ref = {"ref_Ip1": px.tolist(), "ref_Id2": theta.tolist(), "ref_xi": (x_next + target).tolist()}
+            step = position.step(values["Ip1"], px)
+            self._move(mover, **dict(zip("xyz", step)))
+            if attitude is not None:
+                m3 = cell.manipulators["m3"]
+                q = [s.target / s.scale for s in m3.servos]
+                X2 = triangulate(*Ps, values["Ip2"][:2], values["Ip2"][2:])
+                dq = attitude.step(q, X2, values["Id2"], theta)
+                self._move("m3", rx=dq[0], ry=dq[1])
+            self._wait(tick, action.controllers)
+        return {"ok": False, "steps": ev.max_steps, "error": f"not converged in {ev.max_steps} steps"}
+
+    # -- force constrained motion (section VI.C-D): eq. 13 with the modulation evaluate.stiffness_method
+    def _force_action(self, action, log, tick) -> dict:
+        cell, ev = self.cell, self.ev
+        mover = action.controllers[0]
+        m = cell.manipulators[mover]
+        method = modulation(ev.stiffness_method, action)
+        tare = self.tare
+        start, target, ref, previous = encoders(m) * 1e3, np.asarray(action.target), {}, None  # µm
+        for t in range(ev.max_steps):
+            xi_m, f = encoders(m) * 1e3 - start, world_force(cell, tare) * 1e3  # µm, mN
+            x = xi_m - target
+            f_now, cov = action.coupled.infer(x, return_cov=True)
+            gamma = method.factor(x, f, f_now, self._sigma(cov))  # from the force error now
+            log.state({"m": (start + xi_m) * 1e-6, "f": f * 1e-3}, gamma=gamma.tolist(), **ref)
+            x_next = x + action.seds.predict(x[None])[0]
+            # done when the DS has converged, or the motion has come to rest against its constraint: in
+            # contact, the force opposing the DS step (a needle on the module's top; not a needle
+            # lifting off it, which the contact force pushes the DS's way)
+            resting = previous is not None and np.linalg.norm(xi_m - previous) < ev.stop_threshold_um
+            against = np.abs(f).max() >= ev.force_floor and f @ (x_next - x) < 0
+            if np.linalg.norm(x_next - x) < ev.stop_threshold_um or (resting and against):
+                return {"ok": True, "steps": t, "final_um": xi_m.tolist(), "force_mN": f.tolist()}
+            previous = xi_m
+            f_ref, cov_next = action.coupled.infer(x_next, return_cov=True)
+            step = compliant_step(xi_m, x_next + target, f, f_ref, gamma, ev.stiffness) - xi_m
+            ref = {"ref_m": ((start + x_next + target) * 1e-6).tolist(), "ref_f": (f_ref * 1e-3).tolist(),
+                   "sigma_f": (self._sigma(cov_next) * 1e-3).tolist()}
+            self._move(mover, **dict(zip("xyz", step * 1e-3)))
+            self._wait(tick, (mover,))
+        return {"ok": False, "steps": ev.max_steps, "error": f"not converged in {ev.max_steps} steps"}
+
+    def _sigma(self, cov) -> np.ndarray:
+        """σ_f of eq. 12 (mN), at least ``evaluate.force_floor``: forces the demonstrations held
+        exactly (zero in free air) would give σ ≈ 0, and eq. 14 would drop the stiffness on noise."""
+        return np.maximum(np.sqrt(np.clip(np.diag(cov), 0.0, None)), self.ev.force_floor)
+
+    # -- grip and glue -------------------------------------------------------------------------
+    def _grip_action(self, action, log, tick) -> dict:
+        gripper = next(m.gripper for m in self.cell.manipulators.values()
+                       if m.gripper is not None and m.gripper.cfg.name == action.controllers[0])
+        log.state({"grip": [float(gripper.closed)]})
+        (gripper.close if action.params["closed"] else gripper.open)()
+        for _ in range(int(2.0 / self.cell.dt)):
+            if gripper.done:
+                break
+            tick()
+        log.state({"grip": [float(gripper.closed)]})
+        return {"ok": gripper.closed == action.params["closed"], "steps": 1}
+
+    def _glue_action(self, action, log, tick) -> dict:
+        dispenser = self.cell.dispensers[action.controllers[0]]
+        start = dispenser.volume
+        log.state({"glue": [start]})
+        dispenser.on = True
+        while dispenser.volume < start + action.params["volume"] - 1e-9:
+            tick()
+        dispenser.on = False
+        log.state({"glue": [dispenser.volume]})
+        return {"ok": True, "steps": 1, "volume_nl": dispenser.volume - start}  # as dispensed
+
+
+def assembly_state(cell, part1: str, part2: str) -> dict:
+    """Where object 1 ended relative to object 2: its end's height above object 2's bottom (mm)
+    and their axes' lateral offset there (µm)."""
+    a, b = end_point(cell.parts[part1], "bottom"), end_point(cell.parts[part2], "bottom")
+    return {"height_mm": float(a[2] - b[2]), "lateral_um": float(np.linalg.norm((a - b)[:2]) * 1e3)}
