@@ -8,10 +8,15 @@ learn / evaluate / report, ``experiment=X`` means the newest run of experiment X
 from __future__ import annotations
 
 import importlib
+import os
 import sys
 
-from workbench.experiment import Verb, experiments
-from workbench.record.topics import markdown_table
+# the learners' matrices are small: OpenBLAS's threads only wait on each other (seed 000's skills fit in
+# 1.2 s with one thread, 32 s with the default two on a busy 2-core machine); set before numpy loads
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+from workbench.experiment import Verb, experiments  # noqa: E402 (after the thread setting)
+from workbench.record.topics import markdown_table  # noqa: E402
 
 VERBS = {
     "record": ("workbench.apps.record", None, "record scripted demonstrations (Hydra overrides)"),

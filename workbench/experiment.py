@@ -10,6 +10,7 @@ the generic layers never import an experiment's code nor branch on its name.
 
 from __future__ import annotations
 
+import importlib
 from dataclasses import dataclass, fields
 from functools import cache
 from importlib import metadata, resources
@@ -20,7 +21,6 @@ from omegaconf import OmegaConf
 
 from workbench.config import Config, DemoConfig, FileConfig, ReportConfig, StageConfig, schema
 from workbench.errors import ConfigError
-from workbench.record.recorder import record_run
 from workbench.record.rundir import RunDir
 
 if TYPE_CHECKING:
@@ -79,6 +79,12 @@ class Experiment:
     # its own (e.g. "amp"); `workbench.config.schema` composes them into one typed Config
     config: ClassVar[dict[str, Sequence[type]]] = {}
     conf_presets: ClassVar[tuple[str, ...]] = ()  # its presets in the workbench's conf/experiment/
+    workflow_module: ClassVar[str] = ""  # the module of its heavy parts (see ``workflow``)
+
+    def workflow(self):
+        """Its heavy parts (simulator, learners, report), imported on first use, so that finding the
+        experiments (`workbench --help`, `topics`, `experiments`) loads only their classes and configs."""
+        return importlib.import_module(self.workflow_module)
 
     def verbs(self) -> dict[str, Verb]:
         """`workbench` verbs it adds (shortcuts to an app with its settings)."""
@@ -190,6 +196,8 @@ def teacher_for(cfg) -> Callable[[int], tuple[Any, TeacherFactory]]:
 
 def record(cfg, out_dir: Path) -> dict:
     """Record ``cfg.demos`` demonstrations of the config's experiment into ``out_dir`` (`workbench record`)."""
+    from workbench.record.recorder import record_run  # deferred: the simulator loads only to record
+
     return record_run(cfg, Path(out_dir), teacher_for(cfg))
 
 

@@ -43,7 +43,26 @@ def _symbols(values: np.ndarray, n_symbols: int) -> list[int]:
     return [int(v) for v in np.clip(np.rint(values), 1, n_symbols)]
 
 
-class GMRSequence(JsonModel, BaseEstimator):
+class SequenceRegression(JsonModel, BaseEstimator):
+    """What both baselines share: ``predict(steps)`` regresses the motion at each step, and
+    ``generate(n)`` rounds the first n to valid motion numbers."""
+
+    def generate(self, n: int) -> list[int]:
+        """The first n steps' regressed motions, rounded to valid motion numbers.
+
+        Parameters
+        ----------
+        n : int
+
+        Returns
+        -------
+        motions : list of int, length n
+        """
+        self._check_fitted()
+        return _symbols(self.predict(np.arange(check_int("n", n, minimum=0))), int(self.n_symbols))
+
+
+class GMRSequence(SequenceRegression):
     """Gaussian mixture regression of the motion number on the step index (gmr).
 
     Parameters
@@ -124,20 +143,6 @@ class GMRSequence(JsonModel, BaseEstimator):
         with np.errstate(under="ignore", over="ignore"):  # far from every component: weights underflow
             return self._gmm().predict(np.array([0]), _steps(steps)[:, None]).ravel()
 
-    def generate(self, n: int) -> list[int]:
-        """The first n steps' regressed motions, rounded to valid motion numbers.
-
-        Parameters
-        ----------
-        n : int
-
-        Returns
-        -------
-        motions : list of int, length n
-        """
-        self._check_fitted()
-        return _symbols(self.predict(np.arange(check_int("n", n, minimum=0))), int(self.n_symbols))
-
     def _check_loaded(self):
         K = int(self.n_components_)
         if self.priors_.shape != (K,) or self.means_.shape != (K, 2) or self.covariances_.shape != (K, 2, 2):
@@ -145,7 +150,7 @@ class GMRSequence(JsonModel, BaseEstimator):
                              f"covariances_ {self.covariances_.shape} do not fit n_components_ = {K}")
 
 
-class LWRSequence(JsonModel, BaseEstimator):
+class LWRSequence(SequenceRegression):
     """Locally weighted linear regression of the motion number on the step index.
 
     Parameters
@@ -204,20 +209,6 @@ class LWRSequence(JsonModel, BaseEstimator):
             beta = np.linalg.lstsq(X.T @ (w[:, None] * X), X.T @ (w * m), rcond=None)[0]
             out.append(beta[0])  # the local line's value at q
         return np.asarray(out)
-
-    def generate(self, n: int) -> list[int]:
-        """The first n steps' regressed motions, rounded to valid motion numbers.
-
-        Parameters
-        ----------
-        n : int
-
-        Returns
-        -------
-        motions : list of int, length n
-        """
-        self._check_fitted()
-        return _symbols(self.predict(np.arange(check_int("n", n, minimum=0))), int(self.n_symbols))
 
     def _check_loaded(self):
         if self.points_.ndim != 2 or self.points_.shape[1] != 2:

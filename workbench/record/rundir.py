@@ -25,7 +25,6 @@ from pathlib import Path
 import yaml
 
 from workbench.errors import RecordingError
-from workbench.record.reader import Recording
 
 DEMO_FILE = re.compile(r"demo_(\d+)")  # demo_NNN (.mcap / .rrd): ``demo_stem``'s names
 
@@ -118,7 +117,9 @@ class RunDir:
     def demo_index(recording) -> int:
         """The demo index of a recording (a ``Recording`` or the path of its .mcap): its /events
         demo_start's, else the NNN of its file name demo_NNN."""
-        if not isinstance(recording, Recording):
+        if isinstance(recording, (str, Path)):
+            from workbench.record.reader import Recording  # deferred: cv2, pandas, only to open a file
+
             with Recording.open(recording) as rec:
                 return RunDir.demo_index(rec)
         if "/events" in recording.topics:
@@ -155,6 +156,8 @@ class RunDir:
             demos = sorted(self.path.glob("demo_*.mcap"))
             if not demos:
                 return None
+            from workbench.record.reader import Recording  # deferred: cv2, pandas, for old run folders only
+
             with Recording.open(demos[0]) as rec:
                 source, text = demos[0], rec.manifest.get("config", "")
         try:

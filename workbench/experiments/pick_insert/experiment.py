@@ -5,7 +5,6 @@ from __future__ import annotations
 
 from workbench.experiment import Experiment
 from workbench.experiments.pick_insert.config import PickInsertConfig
-from workbench.experiments.pick_insert.report import insertion_section
 from workbench.experiments.pick_insert.teacher import PickAndInsert
 
 
@@ -20,4 +19,6 @@ class PickInsert(Experiment):
         return cfg.cell, lambda cell, rng, stem: PickAndInsert(cell, cfg.demo, rng)
 
     def report_sections(self):
+        from workbench.experiments.pick_insert.report import insertion_section  # deferred: matplotlib
+
         return (insertion_section,)

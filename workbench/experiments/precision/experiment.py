@@ -4,10 +4,6 @@ demonstrations on the precision cell, action instances (SEDS + coupled GMR), Alg
 
 from __future__ import annotations
 
-from pathlib import Path
-
-from omegaconf import OmegaConf
-
 from workbench.experiment import Experiment, TeleopKit
 from workbench.experiments.precision.config import (
     PrecisionDemoConfig,
@@ -15,61 +11,6 @@ from workbench.experiments.precision.config import (
     PrecisionLearnConfig,
     PrecisionSkillConfig,
 )
-from workbench.experiments.precision.execution import executor_teacher
-from workbench.experiments.precision.insertion import PAPER_TABLE2, run_study, table2
-from workbench.experiments.precision.insertion_report import insertion_csv, insertion_sweep_blocks
-from workbench.experiments.precision.learning import learn_skill
-from workbench.experiments.precision.operator import PrecisionOperator
-from workbench.experiments.precision.report import precision_section, sweep_blocks
-from workbench.experiments.precision.table1 import VIEWS, evaluate_skill, write
-from workbench.experiments.precision.teacher import TASKS, PrecisionTeacher
-from workbench.experiments.precision.teacher import start_pose as task_start
-from workbench.experiments.precision.topics import TOPICS
-from workbench.record.rundir import RunDir
-
-
-def evaluate_run(run_dir: Path, job) -> Path:
-    """The skill (fitted now if models/skill is missing) executed and Table I measured, or the
-    insertion study when ``evaluate.attitudes`` names settings."""
-    if not (RunDir(run_dir).skill / "skill.json").exists():
-        print("  models/skill missing: fitting it")
-        learn_skill(run_dir, job)
-    if job.evaluate.attitudes:
-        return evaluate_insertion(run_dir, job)
-    result = evaluate_skill(run_dir, job)
-    path = write(run_dir, result)
-    print(f"  executions: success rate {result['success_rate']:.2f}")
-    if result["table1"]:
-        for view in VIEWS:
-            row = result["table1"]["table"][view]
-            print(f"  {view:5s} position px rms {row['position_px']['rms']['mean']:.2f} max "
-                  f"{row['position_px']['max']['mean']:.2f} final {row['position_px']['final']['mean']:.2f} | "
-                  f"direction deg rms {row['direction_deg']['rms']['mean']:.3f} max "
-                  f"{row['direction_deg']['max']['mean']:.3f} final {row['direction_deg']['final']['mean']:.3f}")
-    return path
-
-
-def evaluate_insertion(run_dir: Path, job) -> Path:
-    """The insertion study: every stiffness method under every attitude (Table II)."""
-    rows = run_study(Path(run_dir), job)
-    table = table2(rows)
-    path = write(run_dir, {"settings": OmegaConf.to_container(job.evaluate, resolve=True),
-                           "insertion": {"runs": rows, "table2": table, "paper": PAPER_TABLE2}})
-    for method, by_att in table.items():
-        print(f"  {method:17s} " + "  ".join(
-            f"{a}: {c['time_steps']['mean']:.0f} steps, {c['max_force_error_mN']['mean']:.1f} mN, "
-            f"{c['success_rate']:.0%}" for a, c in by_att.items()))
-    return path
-
-
-def console_operator(cell, cfg, layout, selection, tick, emit, stem: Path):
-    return PrecisionOperator(cell, cfg, layout, selection, tick, emit)
-
-
-def start_pose(cell, cfg, rng) -> None:
-    """A console demonstration starts where a scripted one of the task would."""
-    if cfg.teleop.start_pose:
-        task_start(cell, cfg.precision, TASKS[cfg.precision.task][0], rng, wide=False)
 
 
 class Precision(Experiment):
@@ -78,33 +19,36 @@ class Precision(Experiment):
     summary = "seed 001: Algorithm 1 demonstrations, SEDS + coupled GMR actions, Table I, Table II"
     config = {"demo": (PrecisionSkillConfig,), "learn": (PrecisionLearnConfig,),
               "evaluate": (PrecisionEvaluateConfig,), "precision": (PrecisionDemoConfig,)}
+    workflow_module = "workbench.experiments.precision.workflow"
     conf_presets = ("precision_align", "precision_coil", "insertion_stiffness")
 
     def topics(self):
+        from workbench.experiments.precision.topics import TOPICS  # deferred: rerun, for the recorders
+
         return TOPICS
 
     def teacher(self, cfg, demo: int):
         if cfg.demo.skill:
-            return executor_teacher(cfg)
-        return cfg.cell, lambda cell, rng, stem: PrecisionTeacher(cell, cfg, rng, demo)
+            return self.workflow().executor_teacher(cfg)
+        return cfg.cell, lambda cell, rng, stem: self.workflow().PrecisionTeacher(cell, cfg, rng, demo)
 
     def learn(self, run_dir, job):
-        return learn_skill(run_dir, job)
+        return self.workflow().learn_skill(run_dir, job)
 
     def evaluate(self, run_dir, job):
-        return evaluate_run(run_dir, job)
+        return self.workflow().evaluate_run(run_dir, job)
 
     def report_sections(self):
-        return (precision_section,)
+        return (self.workflow().precision_section,)
 
     def sweep_sections(self):
-        return (sweep_blocks, insertion_sweep_blocks)
+        return (self.workflow().sweep_blocks, self.workflow().insertion_sweep_blocks)
 
     def report_files(self, run_dirs, out_dir):
-        insertion_csv(run_dirs, out_dir)
+        self.workflow().insertion_csv(run_dirs, out_dir)
 
     def teleop(self):
         """The precision cell's console (Algorithm 1): attention keys 1-8 / 0 and their panel."""
-        op = PrecisionOperator
-        return TeleopKit(kind="precision", operator=console_operator, prepare=start_pose, keys=op.KEYS,
+        op = self.workflow().PrecisionOperator
+        return TeleopKit(kind="precision", operator=self.workflow().console_operator, prepare=self.workflow().start_pose, keys=op.KEYS,
                          attention=op.ATTENTION, panel=op.PANEL, strip=op.STRIP)
