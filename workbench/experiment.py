@@ -143,7 +143,8 @@ def register(experiment: Experiment) -> Experiment:
         if other.name != experiment.name and other.demo == experiment.demo:
             raise ConfigError("demo.name", f"{experiment.name!r} and {other.name!r} both answer to {other.demo!r}")
     _registered[experiment.name] = experiment
-    _nodes.cache_clear()
+    for cached in (_nodes, config_schema, stage_schema):  # a new experiment changes the schema
+        cached.cache_clear()
     return experiment
 
 
@@ -210,11 +211,13 @@ def _nodes() -> dict[str, tuple[type, ...]]:
     return {k: tuple(v) for k, v in nodes.items()}
 
 
+@cache
 def config_schema() -> type:
     """The record config's dataclass: the generic ``Config`` with every experiment's keys."""
     return schema(Config, _nodes())
 
 
+@cache
 def stage_schema() -> type:
     nodes = {k: v for k, v in _nodes().items() if k in ("learn", "evaluate")}
     return schema(StageConfig, nodes)
