@@ -3,8 +3,10 @@
 # seed 001: sleeve-cavity demonstrations by Algorithm 1, action learning (SEDS + coupled GMR),
 # execution by Algorithm 2 (Table I), report; the coil-cylinder demonstrations; and the insertion
 # study (compliant insertion under attitudes A-E with three stiffness modulations, Table II).
-# `make test`: set up .venv (with test extras), check the layers' imports (lint-imports) and run every test.
-# `make test-fast`: the same without the slow end-to-end runs (pytest -m "not slow"): the unit tests.
+# `make test`: set up .venv (with test extras), check the layers' imports (lint-imports) and run every test
+# (one process: the slow end-to-end runs are made in the background while the unit tests run).
+# `make test-fast`: the unit tests only (pytest -m "not slow"), one pytest-xdist worker per core, each
+# file's tests in one worker (its module fixtures made once).
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
@@ -45,7 +47,7 @@ test: $(STAMP)
 
 test-fast: $(STAMP)
 	$(BIN)/lint-imports
-	$(BIN)/python -m pytest -q -m "not slow"
+	$(BIN)/python -m pytest -q -m "not slow" -n auto --dist loadfile --no-loadscope-reorder
 
 bench: $(STAMP)
 	$(BIN)/python bench/record_throughput.py

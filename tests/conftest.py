@@ -1,8 +1,14 @@
 """Shared fixtures: composed configs, one real recorded run (2 demos) per test session, and the slow
-real runs of the end-to-end tests, made in the background (``background_run``)."""
+real runs of the end-to-end tests, made in the background (``background_run``).
+
+Under pytest-xdist (``make test`` runs ``-n auto --dist loadfile``) every file's tests run in one
+worker, so a module's runs are made once; a session's runs (``recorded_run``) are made once for all
+workers (``made_once``); the files with slow runs are handed out first, so the other worker fills
+the time with the unit tests."""
 
 from __future__ import annotations
 
+import fcntl
 import json
 import os
 import subprocess
@@ -48,13 +54,34 @@ def config():
     return make_config
 
 
+XDIST_WORKER = os.environ.get("PYTEST_XDIST_WORKER")  # gw0, gw1, ... in a pytest-xdist worker
+
+
+def made_once(tmp_path_factory, name: str, make) -> Path:
+    """A directory ``name`` that ``make(directory)`` fills once per test session, also across
+    pytest-xdist workers (they share the parent of their base temp directories): the first worker
+    to lock it makes it, the others wait for it and use it."""
+    if XDIST_WORKER is None:
+        out = tmp_path_factory.mktemp(name)
+        make(out)
+        return out
+    root = tmp_path_factory.getbasetemp().parent
+    out, done = root / name, root / f"{name}.done"
+    with open(root / f"{name}.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if not done.exists():
+            out.mkdir(exist_ok=True)
+            make(out)
+            done.touch()
+    return out
+
+
 @pytest.fixture(scope="session")
 def recorded_run(tmp_path_factory) -> Path:
     """A real run of the default experiment: 2 scripted demonstrations, seed 0."""
     from workbench.experiment import record as record_run
 
-    out = tmp_path_factory.mktemp("run")
-    record_run(make_config("demos=2", "seed=0"), out)
+    out = made_once(tmp_path_factory, "run", lambda out: record_run(make_config("demos=2", "seed=0"), out))
     assert json.loads((out / "run.json").read_text())["demos"]
     return out
 
@@ -82,8 +109,11 @@ def workbench(*args: str, cwd: Path, timeout: float = 900) -> str:
 def cli_recorded_run(tmp_path_factory) -> tuple[Path, str]:
     """The default experiment's first demonstration, seed 0, recorded by `workbench record demos=1`:
     the run directory and what the command printed."""
-    out = tmp_path_factory.mktemp("cli_run")
-    return out, workbench("record", "demos=1", f"hydra.run.dir={out}", cwd=out)
+    def make(out: Path) -> None:
+        (out / "stdout.txt").write_text(workbench("record", "demos=1", f"hydra.run.dir={out}", cwd=out))
+
+    out = made_once(tmp_path_factory, "cli_run", make)
+    return out, (out / "stdout.txt").read_text()
 
 
 def record_learn_evaluate(work: Path, *overrides: str) -> Path:
@@ -100,7 +130,9 @@ class BackgroundRun:
     commands (subprocesses: they run on another core than the tests). When the session starts, a
     worker thread starts making the runs its tests need, the one needed last first; a test that needs
     a run nobody has started makes it itself, else it waits for it. Tests that need a run go after
-    the others (``pytest_collection_modifyitems``), so the runs are made while those others run."""
+    the others (``pytest_collection_modifyitems``), so the runs are made while those others run.
+    In a pytest-xdist worker, which files it will get is not known ahead: each run is made when a
+    test first needs it (the other worker runs tests meanwhile)."""
 
     runs: list[BackgroundRun] = []
 
@@ -126,7 +158,9 @@ class BackgroundRun:
         finally:
             self._done.set()
 
-    def get(self):
+    def get(self, tmp_path_factory):
+        if self.work is None:  # not started by background_runs (a pytest-xdist worker): made here, now
+            self.work = tmp_path_factory.mktemp(self.name)
         if self.claim():
             self.make_now()
         self._done.wait()
@@ -140,17 +174,25 @@ def background_run(make):
     returns for a fresh directory, made in the background (see ``BackgroundRun``)."""
     run = BackgroundRun(make)
     BackgroundRun.runs.append(run)
-    return pytest.fixture(scope="module", name=run.name)(lambda: run.get())
+    return pytest.fixture(scope="module", name=run.name)(lambda tmp_path_factory: run.get(tmp_path_factory))
 
 
 def pytest_collection_modifyitems(items):
-    """The tests that need a background run last, each group in its order."""
-    items.sort(key=lambda item: any(run.needed_by(item) for run in BackgroundRun.runs))
+    """The tests that need a background run last, each group in its order; under pytest-xdist the
+    files of slow tests first (longest work first: the workers end together)."""
+    if XDIST_WORKER is None:
+        items.sort(key=lambda item: any(run.needed_by(item) for run in BackgroundRun.runs))
+        return
+    slow_files = {item.path for item in items if item.get_closest_marker("slow")}
+    items.sort(key=lambda item: item.path not in slow_files)
 
 
 @pytest.fixture(scope="session", autouse=True)
 def background_runs(request, tmp_path_factory):
-    """Start the background runs the session's tests need."""
+    """Start the background runs the session's tests need (in a pytest-xdist worker: none ahead)."""
+    if XDIST_WORKER is not None:
+        yield
+        return
     first_need = {}
     for i, item in enumerate(request.session.items):
         for run in BackgroundRun.runs:

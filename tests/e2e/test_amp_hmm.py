@@ -1,5 +1,6 @@
 """Seed 000 end to end at a small size, through the real command line: record AMP demonstrations
-of two parts, learn, evaluate (with one closed-loop run), report; and `workbench run-script`."""
+of two parts that between them show the gear's four skills, learn, evaluate (with one closed-loop
+run that must insert the gear), report; and `workbench run-script`."""
 
 from __future__ import annotations
 
@@ -21,14 +22,14 @@ WORKBENCH = str(VENV_BIN / "workbench")
 
 @background_run
 def amp_work(work: Path) -> Path:
-    """Parts 9 and 10 (grasp, insert1: the shortest scripts), seed 3, recorded (MCAP only) into
-    rec/, then learned, evaluated (with one closed-loop run of part 10, the box: the cheaper of the
-    two to simulate) and reported into reports/."""
-    workbench("record", "experiment=amp_hmm", "demos=2", "amp.order=[part09,part10]", "seed=3", "record.rerun=false",
+    """Parts 4 (grasp, handover, insert2) and 11 (grasp, alignment, insert1), seed 3, recorded (MCAP
+    only) into rec/, then learned, evaluated (with one closed-loop run of the gear: grasp, handover,
+    alignment, insert2, never demonstrated as a whole) and reported into reports/."""
+    workbench("record", "experiment=amp_hmm", "demos=2", "amp.order=[part04,part11]", "seed=3", "record.rerun=false",
               "out_dir=rec", cwd=work)
     (run,) = list((work / "rec" / "amp_hmm").iterdir())
     workbench("learn", f"run={run}", cwd=work)
-    workbench("evaluate", f"run={run}", "evaluate.closed_loop_part=part10", "evaluate.closed_loop_seeds=1", cwd=work)
+    workbench("evaluate", f"run={run}", "evaluate.closed_loop_seeds=1", cwd=work)
     workbench("report", f"run={run}", "out_dir=reports", cwd=work)
     return work
 
@@ -41,17 +42,17 @@ def amp_run(amp_work) -> Path:
 
 def test_demonstrations_are_recorded_with_their_scripts(amp_run):
     summary = json.loads((amp_run / "run.json").read_text())
-    assert [d["part"] for d in summary["demos"]] == ["part09", "part10"]
+    assert [d["part"] for d in summary["demos"]] == ["part04", "part11"]
     assert all(d["outcome"] == "success" and d["completed"] for d in summary["demos"]), summary
     for d in summary["demos"]:
         assert d["depth_m"] > 0.9 * 12e-3 and d["lateral_error_m"] < 0.3e-3
     # the learners' data come from the recording, and they are exactly what the scripts said
     segments = run_segments(amp_run)
-    assert [(s.part, s.skill) for s in segments] == [("part09", "grasp"), ("part09", "insert1"),
-                                                      ("part10", "grasp"), ("part10", "insert1")]
-    for demo, part in enumerate(("part09", "part10")):
+    skills = {"part04": ("grasp", "handover", "insert2"), "part11": ("grasp", "alignment", "insert1")}
+    assert [(s.part, s.skill) for s in segments] == [(p, k) for p, ks in skills.items() for k in ks]
+    for demo, part in enumerate(skills):
         script = parse_file(amp_run / "scripts" / f"demo_{demo:03d}.amp")
-        for skill in ("grasp", "insert1"):
+        for skill in skills[part]:
             recorded = next(s for s in segments if s.part == part and s.skill == skill)
             assert list(recorded.motions) == [i.motion for i in script if i.skill == skill]
     with Recording.open(amp_run / "demo_000.mcap") as rec:
@@ -59,22 +60,29 @@ def test_demonstrations_are_recorded_with_their_scripts(amp_run):
 
 
 def test_learn_evaluate_report(amp_work, amp_run):
-    for skill in ("grasp", "insert1"):
+    skills = {"grasp", "handover", "alignment", "insert1", "insert2"}
+    for skill in skills:
         for method in ("hmm", "gmr", "lwr"):
             assert json.loads((amp_run / "models" / skill / f"{method}.json").read_text())["format"]
     evaluation = json.loads((amp_run / "evaluation.json").read_text())
-    table = evaluation["bleu"]["table"]
-    assert set(table) == {"grasp", "insert1"} and all(set(row) == {"hmm", "viterbi", "gmr", "lwr"}
-                                                     for row in table.values())
-    assert all(0.0 <= v <= 1.0 for row in table.values() for v in row.values())
+    for key in ("table", "adaptive"):
+        table = evaluation["bleu"][key]
+        assert set(table) == skills and all(set(row) == {"hmm", "viterbi", "gmr", "lwr"} for row in table.values())
+        assert all(0.0 <= v <= 1.0 for row in table.values() for v in row.values())
     loop = evaluation["closed_loop"]
-    assert loop["part"] == "part10" and len(loop["runs"]) == 1
+    assert loop["part"] == "gear" and len(loop["runs"]) == 1 and set(loop["binding"]) == set(loop["skills"])
     run = loop["runs"][0]
     with Recording.open(run["mcap"]) as rec:  # the closed-loop run is a recording like any other
         executed = [m.payload["motion"] for m in rec.messages("/amp/instruction")]
-    bound = parse_file(loop["script"])
-    assert executed == bound.motions[: len(executed)]
-    assert run["success"] == (run["outcome"] == "success")
+    assert executed == parse_file(loop["script"]).motions[: len(executed)]
+    for skill, b in loop["binding"].items():  # every generated motion is bound or listed as dropped
+        assert len(b["bound"]) + len(b["dropped"]) == len(b["generated"]) == len(loop["generated"][skill])
+    # the learned skills, bound to the taught parameters (and fine-tuned when binding left a taught
+    # instruction out), assemble the gear: seeded tray pose and placement, never demonstrated as a whole
+    left_out = any(b["left_out"] for b in loop["binding"].values())
+    assert ("finetuned" in loop) == left_out
+    final = loop["finetuned"]["runs"][0] if left_out else run
+    assert final["success"] and final["outcome"] == "success" and final["depth_mm"] > 0.9 * 16.0, final
     page = (amp_work / "reports" / "amp_hmm" / "index.md").read_text()
     for text in ("BLEU", "Leave one part out", "Closed loop", "sacrebleu"):
         assert text.lower() in page.lower(), text

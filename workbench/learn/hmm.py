@@ -50,8 +50,8 @@ class SkillHMM(JsonModel, BaseEstimator):
         Number of hidden states N.
     n_symbols : int, default=12
         Number of motion numbers M (symbols 1..M).
-    max_jump : int, default=2
-        Longest forward jump i -> i + max_jump of the transition band.
+    max_jump : int, default=1
+        Longest forward jump i -> i + max_jump of the transition band (1: the paper's i -> i, i + 1).
     start_prob : array-like of shape (n_states,), optional
         Initial state distribution before training; None -> 0.4, 0.2, 0.2, 0.2, 0, ... (the
         paper's).
@@ -62,6 +62,10 @@ class SkillHMM(JsonModel, BaseEstimator):
     transmat_prior : float, default=1.01
         Dirichlet prior of the allowed transitions (slightly above 1 keeps a final state from an
         all-zero row).
+    n_init : int, default=10
+        Baum-Welch runs from different random initial probabilities; the one with the highest
+        log-likelihood is kept (as scikit-learn's ``GaussianMixture(n_init=...)``): one run often
+        stops in a local optimum that merges two steps of a procedure.
     random_state : int or None, default=None
         Seed of the random initial transition and emission probabilities.
 
@@ -75,15 +79,15 @@ class SkillHMM(JsonModel, BaseEstimator):
     n_iter_ : int
         Baum-Welch iterations run.
     log_likelihood_ : float
-        Log-likelihood of the training sequences under the fitted model.
+        Log-likelihood of the training sequences under the fitted model (the best of ``n_init``).
     """
 
     _format_version = 2
     _fitted_attributes = ("startprob_", "transmat_", "emissionprob_")
 
-    def __init__(self, n_states: int = 11, n_symbols: int = 12, max_jump: int = 2,
+    def __init__(self, n_states: int = 11, n_symbols: int = 12, max_jump: int = 1,
                  start_prob: list[float] | None = None, n_iter: int = 200, tol: float = 1e-4,
-                 transmat_prior: float = 1.01, random_state: int | None = None):
+                 transmat_prior: float = 1.01, n_init: int = 10, random_state: int | None = None):
         self.n_states = n_states
         self.n_symbols = n_symbols
         self.max_jump = max_jump
@@ -91,6 +95,7 @@ class SkillHMM(JsonModel, BaseEstimator):
         self.n_iter = n_iter
         self.tol = tol
         self.transmat_prior = transmat_prior
+        self.n_init = n_init
         self.random_state = random_state
 
     # -- structure ---------------------------------------------------------------------------
@@ -132,6 +137,7 @@ class SkillHMM(JsonModel, BaseEstimator):
         check_int("n_iter", self.n_iter)
         check_float("tol", self.tol)
         check_float("transmat_prior", self.transmat_prior, strict=True)
+        check_int("n_init", self.n_init)
         check_random_state("random_state", self.random_state)
         self.initial_start()
 
@@ -170,11 +176,26 @@ class SkillHMM(JsonModel, BaseEstimator):
         """
         self._check_params()
         seqs = _symbols("fit", sequences)
-        n_states, n_symbols = int(self.n_states), int(self.n_symbols)
+        n_symbols = int(self.n_symbols)
         bad = [int(v) for s in seqs for v in s if not 1 <= v <= n_symbols]
         if bad:
             raise ValueError(f"fit: symbols must be motion numbers 1..{n_symbols}, got {sorted(set(bad))}")
         rng = np.random.default_rng(self.random_state)
+        X, lengths = np.concatenate(seqs)[:, None] - 1, [len(s) for s in seqs]
+        best = None
+        for _ in range(check_int("n_init", self.n_init)):  # Baum-Welch finds a local optimum: keep the best
+            model = self._baum_welch(X, lengths, rng)
+            score = float(model.score(X, lengths=lengths))
+            if best is None or score > best[0]:
+                best = (score, model)
+        self.log_likelihood_, model = best
+        self.startprob_, self.transmat_, self.emissionprob_ = model.startprob_, model.transmat_, model.emissionprob_
+        self.n_iter_ = int(model.monitor_.iter)
+        return self
+
+    def _baum_welch(self, X: np.ndarray, lengths: list[int], rng: np.random.Generator) -> CategoricalHMM:
+        """One Baum-Welch run from random probabilities inside the band."""
+        n_states, n_symbols = int(self.n_states), int(self.n_symbols)
         allowed = self.band()
         trans = np.where(allowed, rng.uniform(0.5, 1.0, allowed.shape), 0.0)
         trans /= trans.sum(axis=1, keepdims=True)
@@ -185,14 +206,10 @@ class SkillHMM(JsonModel, BaseEstimator):
                                transmat_prior=np.where(allowed, self.transmat_prior, 1.0),
                                random_state=int(rng.integers(2**31)))
         model.startprob_, model.transmat_, model.emissionprob_ = self.initial_start(), trans, emit
-        X, lengths = np.concatenate(seqs)[:, None] - 1, [len(s) for s in seqs]
         model.fit(X, lengths=lengths)
         unused = model.emissionprob_.sum(axis=1) == 0  # a state no demonstration reaches (EM: 0/0)
         model.emissionprob_[unused] = 1.0 / n_symbols  # emits anything, and is never the best path
-        self.startprob_, self.transmat_, self.emissionprob_ = model.startprob_, model.transmat_, model.emissionprob_
-        self.n_iter_ = int(model.monitor_.iter)
-        self.log_likelihood_ = float(model.score(X, lengths=lengths))
-        return self
+        return model
 
     def generate(self, n: int) -> list[int]:
         """Motion numbers by eq. 8-10 with the stall rule (see the module docstring).

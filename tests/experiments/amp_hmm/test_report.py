@@ -3,6 +3,7 @@ this process)."""
 
 import json
 
+import numpy as np
 import yaml
 
 from tests.helpers import amp_segments
@@ -27,17 +28,28 @@ def test_sweep_aggregates_bleu_over_seeds(tmp_path):
         (d / ".hydra" / "overrides.yaml").write_text(yaml.safe_dump([f"seed={seed}", f"learn.n_states={n_states}"]))
         (d / "run.json").write_text(json.dumps({"experiment": "amp_test", "seed": seed, "demos": []}))
         segs = [s for s in amp_segments(seed) if s.skill in ("grasp", "insert1")]
-        ev = evaluate(segs, LearnConfig(n_states=n_states, n_iter=20), EvaluateConfig(leave_one_part_out=False),
-                      seed, progress=False)
+        ev = evaluate(segs, LearnConfig(n_states=n_states, n_iter=20),
+                      EvaluateConfig(leave_one_part_out=job < 2, variants={}), seed, progress=False)
         if job == 0:
             ev["closed_loop"] = {"runs": [], "success_rate": 0.8}
         (d / "evaluation.json").write_text(json.dumps(ev))
         evs[(n_states, seed)] = ev
     blocks = sweep_blocks(sweep, by_name("amp_hmm"))
-    table = next(b for b in blocks if isinstance(b, Table) and "closed-loop success [%]" in b.columns)
-    assert table.columns == ["setting", "skill", "jobs", "hmm", "viterbi", "gmr", "lwr", "closed-loop success [%]"]
+    md = to_markdown(blocks)
+    tables = [b for b in blocks if isinstance(b, Table)][2:]  # after the generic sweep tables
+    fixed, adaptive, paper, paper_adaptive, lopo, lopo_adaptive, loop = tables
+    for table in tables[:-1]:
+        assert table.columns == ["setting", "skill", "jobs", "hmm", "viterbi", "gmr", "lwr"]
     want = mean_std([evs[(4, s)]["bleu"]["table"]["grasp"]["gmr"] for s in (0, 1)])
-    assert ["`learn.n_states=4`", "grasp", "2"] == table.rows[0][:3] and table.rows[0][5] == want
-    assert table.rows[0][-1] == "80 ± 0" and table.rows[1][:2] == ["", "insert1"]
-    assert table.rows[2][:2] == ["`learn.n_states=6`", "grasp"] and table.rows[2][-1] == "-"
-    assert "Skill sequences: BLEU over seeds" in to_markdown(blocks)
+    assert ["`learn.n_states=4`", "grasp", "2"] == fixed.rows[0][:3] and fixed.rows[0][5] == want
+    assert fixed.rows[1][:2] == ["", "insert1"] and fixed.rows[2][:2] == ["`learn.n_states=6`", "grasp"]
+    assert adaptive.rows[0][3] == mean_std([evs[(4, s)]["bleu"]["adaptive"]["grasp"]["hmm"] for s in (0, 1)])
+    assert paper.rows[0][3] == mean_std([evs[(4, s)]["bleu"]["paper"]["grasp"]["hmm"] for s in (0, 1)])
+    assert paper_adaptive.rows[0][3] == mean_std([evs[(4, s)]["bleu"]["paper_adaptive"]["grasp"]["hmm"] for s in (0, 1)])
+    # leave one part out: the mean over held-out parts, per job, then mean ± std over the jobs (n_states=4 only)
+    per_job = [np.mean([r["hmm"] for r in evs[(4, s)]["leave_one_part_out"]["grasp"].values()]) for s in (0, 1)]
+    assert lopo.rows[0][:3] == ["`learn.n_states=4`", "grasp", "2"] and lopo.rows[0][3] == mean_std(per_job)
+    assert all(row[0] != "`learn.n_states=6`" for row in lopo.rows + lopo_adaptive.rows)
+    assert loop.columns[2:4] == ["success as generated [%]", "fine-tuned [%]"]
+    assert loop.rows[0][:3] == ["`learn.n_states=4`", "2", "80 ± 0"] and loop.rows[1][2] == "-"
+    assert "Skill sequences: BLEU over seeds" in md and "adaptive order" in md

@@ -3,21 +3,32 @@
 For each skill of the new part (``evaluate.closed_loop_part``, a gear-piece going onto a
 gear-shaft) the HMM generates a motion sequence of that skill's median demonstrated length.
 Teach-pendant parameters, taught once, turn it into instructions: the teacher's script for the
-new part gives, per skill and motion number, the instructions an engineer would use, in order.
-The k-th occurrence of motion m in a generated sequence takes the k-th taught instruction of m
-(the last one again when the sequence asks for more); a motion the skill has no taught
-instruction for cannot be executed and is left out (listed as ``unbound``). Whether the part
-ends up assembled is then up to the generated order and counts.
+new part, without any optional step, is the skill's taught procedure. **Binding** aligns the
+generated motion numbers with the taught procedure's (``difflib.SequenceMatcher``: the longest
+matching runs, in order); each aligned generated motion takes the taught instruction it aligns
+with. What does not align is listed, never silently lost: ``dropped`` (generated motions with no
+taught instruction at their place) and ``left_out`` (taught instructions no generated motion
+asked for). A generated sequence that lacks a motion number of the taught procedure altogether
+(e.g. no ``11`` in insert2) cannot do the skill: binding raises ``BindingError`` naming the skill
+and the motions.
 
-The bound script is ``<run>/closed_loop/bound.amp``; closed-loop seed s runs it and is recorded
-like a demonstration (``<run>/closed_loop/seed_SS.mcap``, demo number 1000 + s: its own tray pose
-and placement error).
+**Fine-tuning** (the paper deploys its sequences "after finetuning"; ``evaluate.finetune``) is a
+named, reported step after binding: the left-out taught instructions are put back at their taught
+place. The closed loop runs the bound script as generated (``as_generated``) and, when something
+was left out, the fine-tuned one; both success rates are reported.
+
+The scripts are ``<run>/closed_loop/bound.amp`` (and ``finetuned.amp``); closed-loop seed s runs
+them and is recorded like a demonstration (``<run>/closed_loop/seed_SS.mcap``, or
+``finetuned_SS.mcap``; demo number 1000 + s: its own tray pose and placement error).
 """
 
 from __future__ import annotations
 
+import dataclasses
+import difflib
 import json
-from collections import defaultdict
+from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 from omegaconf import OmegaConf
@@ -26,6 +37,7 @@ from tqdm import tqdm
 from workbench.cell import Cell
 from workbench.errors import ConfigError
 from workbench.experiment import structured
+from workbench.experiments.amp_hmm import MOTION_NAMES
 from workbench.experiments.amp_hmm.demo import AmpDemo
 from workbench.experiments.amp_hmm.language import Instruction, Script
 from workbench.experiments.amp_hmm.parser import parse
@@ -38,26 +50,56 @@ from workbench.record.writer import Writer
 DEMO_OFFSET = 1000  # closed-loop seed s records as demo 1000 + s
 
 
-def teach_table(script: Script) -> dict[str, dict[int, list[Instruction]]]:
-    """skill -> motion number -> the script's instructions of that motion, in order."""
-    table: dict[str, dict[int, list[Instruction]]] = defaultdict(lambda: defaultdict(list))
-    for instruction in script:
-        table[instruction.skill][instruction.motion].append(instruction)
-    return table
+class BindingError(ValueError):
+    """A generated sequence cannot be bound to its skill's taught procedure."""
 
 
-def bind(motions: list[int], taught: dict[int, list[Instruction]]) -> tuple[list[Instruction], list[int]]:
-    """Instructions for a generated motion sequence, and the motions nothing was taught for."""
-    used: dict[int, int] = defaultdict(int)
-    out, unbound = [], []
-    for m in motions:
-        options = taught.get(m, [])
-        if not options:
-            unbound.append(m)
+@dataclass
+class Binding:
+    """One skill's generated motions bound to its taught procedure."""
+
+    skill: str
+    generated: list[int]
+    instructions: list[Instruction]  # what runs, in order
+    dropped: list[dict] = field(default_factory=list)  # {position, motion}: generated, not bound
+    left_out: list[dict] = field(default_factory=list)  # {position, motion, instruction}: taught, not asked for
+
+    def finetuned(self, taught: list[Instruction]) -> list[Instruction]:
+        """The bound instructions with the left-out taught ones put back at their taught place."""
+        keep = {id(i) for i in self.instructions}
+        return [i for k, i in enumerate(taught) if id(i) in keep or k in {m["position"] for m in self.left_out}]
+
+    def summary(self) -> dict:
+        return {"generated": self.generated, "bound": [i.motion for i in self.instructions],
+                "dropped": self.dropped, "left_out": self.left_out}
+
+
+def bind(skill: str, generated: list[int], taught: list[Instruction]) -> Binding:
+    """Align ``generated`` with the taught procedure ``taught`` (see the module docstring)."""
+    motions = [i.motion for i in taught]
+    absent = sorted(set(motions) - set(generated))
+    if absent:
+        raise BindingError(f"{skill}: the generated sequence {' '.join(map(str, generated))} has no "
+                           f"{', '.join(map(str, absent))} ({', '.join(MOTION_NAMES.get(m, '?') for m in absent)}), "
+                           f"which the skill's taught procedure {' '.join(map(str, motions))} cannot do without")
+    binding = Binding(skill, list(generated), [])
+    matcher = difflib.SequenceMatcher(None, motions, list(generated), autojunk=False)
+    for op, t0, t1, g0, g1 in matcher.get_opcodes():
+        if op == "equal":
+            binding.instructions += taught[t0:t1]
             continue
-        out.append(options[min(used[m], len(options) - 1)])
-        used[m] += 1
-    return out, unbound
+        binding.dropped += [{"position": g, "motion": generated[g]} for g in range(g0, g1)]
+        binding.left_out += [{"position": t, "motion": motions[t], "instruction": taught[t].text()}
+                             for t in range(t0, t1)]
+    return binding
+
+
+def taught_procedures(script: Script) -> dict[str, list[Instruction]]:
+    """skill -> its instructions in the taught script, in order."""
+    out: dict[str, list[Instruction]] = {}
+    for instruction in script:
+        out.setdefault(instruction.skill, []).append(instruction)
+    return out
 
 
 def loop_config(cfg, script: str = ""):
@@ -74,7 +116,8 @@ def taught_script(cfg) -> Script:
     name = cfg.evaluate.closed_loop_part
     part = cfg.amp.parts[name]
     amp = OmegaConf.to_object(cfg.amp)
-    amp.p_open_first = amp.p_second_avoid = amp.p_remeasure = amp.p_light_order = 0.0
+    for choice in (f.name for f in dataclasses.fields(amp) if f.name.startswith("p_")):
+        setattr(amp, choice, 0.0)
     cell = Cell(cfg.physics, AmpDemo.cell_config(cfg, 0))
     try:
         teacher = AmpTeacher(name, part, amp, cell.cfg, np.random.default_rng(0))
@@ -84,13 +127,33 @@ def taught_script(cfg) -> Script:
         cell.close()
 
 
-def bound_script(generated: dict[str, list[int]], taught: Script) -> tuple[Script, dict[str, list[int]]]:
-    table = teach_table(taught)
-    instructions, unbound = [], {}
-    for skill, motions in generated.items():
-        bound, unbound[skill] = bind(motions, table.get(skill, {}))
-        instructions += bound
-    return Script(tuple(instructions), "<closed loop>", dict(taught.points)), unbound
+def bound_scripts(generated: dict[str, list[int]], taught: Script) -> tuple[dict[str, Binding], Script, Script]:
+    """(skill -> Binding, the script as generated, the fine-tuned script)."""
+    procedures = taught_procedures(taught)
+    bindings = {skill: bind(skill, motions, procedures.get(skill, [])) for skill, motions in generated.items()}
+    as_generated = [i for b in bindings.values() for i in b.instructions]
+    finetuned = [i for skill, b in bindings.items() for i in b.finetuned(procedures.get(skill, []))]
+    return (bindings, Script(tuple(as_generated), "<closed loop>", dict(taught.points)),
+            Script(tuple(finetuned), "<closed loop, fine-tuned>", dict(taught.points)))
+
+
+def _run_seeds(cfg, script_path: Path, out_dir: Path, stem: str, n_seeds: int, what: str) -> list[dict]:
+    runs = []
+    loop_cfg = loop_config(cfg, str(script_path))
+    with stop_between_steps() as stop, Writer(cfg.record.queue_size) as writer:
+        for s in tqdm(range(n_seeds), desc=what, unit="seed"):
+            summary = record_demo(loop_cfg, DEMO_OFFSET + s, out_dir / f"{stem}_{s:02d}", writer,
+                                  AmpDemo.teacher(loop_cfg, DEMO_OFFSET + s), stop=stop)
+            runs.append({"seed": s, "success": summary["outcome"] == "success", "outcome": summary["outcome"],
+                         "lateral_error_mm": summary.get("lateral_error_m", float("nan")) * 1e3,
+                         "depth_mm": summary.get("depth_m", float("nan")) * 1e3,
+                         "yaw_error_deg": summary.get("yaw_error_deg"),
+                         "failed_instruction": summary.get("failed_instruction"), "mcap": summary["mcap"]})
+    return runs
+
+
+def _rate(runs: list[dict]) -> float:
+    return float(np.mean([r["success"] for r in runs])) if runs else 0.0
 
 
 def run_closed_loop(run_dir, cfg, models: dict, n_seeds: int) -> dict:
@@ -106,22 +169,23 @@ def run_closed_loop(run_dir, cfg, models: dict, n_seeds: int) -> dict:
                           "in this run taught")
     lengths = load_lengths(RunDir(run_dir).models)
     generated = skill_sequences({s: models[s] for s in skills}, lengths, cfg.learn.generate)
-    script, unbound = bound_script(generated, taught_script(loop_config(cfg)))
     out_dir = RunDir(run_dir).closed_loop
     out_dir.mkdir(parents=True, exist_ok=True)
+    out = {"part": name, "skills": skills, "generated": generated, "runs": [], "success_rate": 0.0}
+    try:
+        bindings, as_generated, finetuned = bound_scripts(generated, taught_script(loop_config(cfg)))
+    except BindingError as exc:
+        return out | {"binding_error": str(exc)}
+    out["binding"] = {skill: b.summary() for skill, b in bindings.items()}
     path = out_dir / "bound.amp"
     path.write_text(f"# {name}: the generated sequences {json.dumps(generated)} bound to taught parameters\n"
-                    + script.text())
-    runs = []
-    loop_cfg = loop_config(cfg, str(path))
-    with stop_between_steps() as stop, Writer(cfg.record.queue_size) as writer:
-        for s in tqdm(range(n_seeds), desc=f"closed loop {name}", unit="seed"):
-            summary = record_demo(loop_cfg, DEMO_OFFSET + s, out_dir / f"seed_{s:02d}", writer,
-                                  AmpDemo.teacher(loop_cfg, DEMO_OFFSET + s), stop=stop)
-            runs.append({"seed": s, "success": summary["outcome"] == "success", "outcome": summary["outcome"],
-                         "lateral_error_mm": summary.get("lateral_error_m", float("nan")) * 1e3,
-                         "depth_mm": summary.get("depth_m", float("nan")) * 1e3,
-                         "yaw_error_deg": summary.get("yaw_error_deg"),
-                         "failed_instruction": summary.get("failed_instruction"), "mcap": summary["mcap"]})
-    return {"part": name, "skills": skills, "generated": generated, "unbound": unbound, "script": str(path),
-            "runs": runs, "success_rate": float(np.mean([r["success"] for r in runs])) if runs else 0.0}
+                    + as_generated.text())
+    out |= {"script": str(path), "runs": _run_seeds(cfg, path, out_dir, "seed", n_seeds, f"closed loop {name}")}
+    out["success_rate"] = _rate(out["runs"])
+    if cfg.evaluate.finetune and any(b.left_out for b in bindings.values()):
+        path = out_dir / "finetuned.amp"
+        path.write_text(f"# {name}: bound.amp with the left-out taught instructions put back (fine-tuning)\n"
+                        + finetuned.text())
+        runs = _run_seeds(cfg, path, out_dir, "finetuned", n_seeds, f"closed loop {name}, fine-tuned")
+        out["finetuned"] = {"script": str(path), "runs": runs, "success_rate": _rate(runs)}
+    return out

@@ -4,6 +4,7 @@ keys of `demo`, `learn` and `evaluate`."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 from omegaconf import MISSING
 
@@ -65,6 +66,8 @@ class AmpTeachConfig:
     cam_in: float = 240.0  # axis 4 with the CAM's cameras on the assembly axis
     cam_out: float = 0.0
     light: float = 1.0  # LightSource intensity for imaging
+    approach_gap: float = 3.0  # mm: an extra approach point this far above a grip or an entry
+    back_off: float = 6.0  # mm the MJRM's fingers rise off the part in a handover before they take it again
     approach_speed: float = 30.0  # % for the last moves onto a part
     insert_speed: float = 10.0  # %
     force_band: list[float] = field(default_factory=lambda: [0.2, 6.0])  # N, ForceControlAxis
@@ -79,10 +82,15 @@ class AmpDemoConfig:
     order: list[str] = field(default_factory=list)  # [] = parts in their listed order
     tray_jitter_xy: float = 8.0  # mm, part position in the tray (uniform ±)
     tray_jitter_yaw: float = 40.0  # deg, box parts (uniform ±)
-    p_open_first: float = 0.5  # an engineer opens the gripper before moving (probabilities)
-    p_second_avoid: float = 0.3  # passes a second avoidance point
-    p_remeasure: float = 0.4  # measures and adjusts a second time in alignment
-    p_light_order: float = 0.5  # switches the lower light first
+    # the engineer's choices (probabilities), each visible in the motion numbers unless noted:
+    p_open_first: float = 0.5  # grasp: opens the gripper before anything moves (5)
+    p_approach: float = 0.3  # an extra approach point before a grip, a re-grip or an entry (1)
+    p_regrasp: float = 0.2  # grasp: opens and closes the gripper again to seat the part (5 5)
+    p_second_avoid: float = 0.3  # grasp, insert1: passes a second avoidance point (1)
+    p_aemm_approach: float = 0.3  # handover, insert2: the AEMM comes down in two moves (3)
+    p_lights_first: float = 0.5  # alignment: the lights go on before the CAM moves in (8 8 4 4)
+    p_remeasure: float = 0.4  # alignment: measures and adjusts a second time (9 10)
+    p_light_order: float = 0.5  # alignment: switches the lower light first (not visible: both 8)
     timeout: float = 30.0  # s, an instruction that runs longer fails
     teach: AmpTeachConfig = field(default_factory=AmpTeachConfig)
 
@@ -101,8 +109,9 @@ class AmpLearnConfig:
     # HMM states per skill; 0 = one per step of the skill's median demonstration (the paper's grasp
     # model: 11 states for 11-step sequences); never more than the longest demonstration
     n_states: int = 0
-    max_jump: int = 2  # left-to-right band: i -> i .. i + max_jump
+    max_jump: int = 1  # left-to-right band i -> i .. i + max_jump; 1 = the paper's A (i -> i, i + 1)
     n_iter: int = 200  # Baum-Welch iterations at most
+    n_init: int = 10  # Baum-Welch runs from random starts; the most likely model is kept
     # GMR components per skill (the paper's K), capped by the data
     gmr_components: dict[str, int] = field(default_factory=lambda: {
         "grasp": 35, "handover": 13, "alignment": 20, "insert1": 7, "insert2": 10})
@@ -117,8 +126,14 @@ class AmpEvaluateConfig:
     bleu_order: int = 4  # max n-gram order
     smoothing: str = "exp"  # none | floor | add-k | exp (sacrebleu)
     leave_one_part_out: bool = True
+    # named options of the HMM (learn keys over the run's), refitted and scored beside the default
+    variants: dict[str, dict[str, Any]] = field(default_factory=lambda: {
+        "max_jump=2": {"max_jump": 2}, "n_states=11": {"n_states": 11}})
     closed_loop_seeds: int = 10  # gear-piece onto gear-shaft runs with the generated sequences
     closed_loop_part: str = "gear"  # the new part (of amp.parts, not in amp.order) they assemble
+    # fine-tuning (the paper's "after finetuning"): also run the bound script with the taught
+    # instructions the generated sequences left out put back, reported beside the runs as generated
+    finetune: bool = True
 
 
 @dataclass

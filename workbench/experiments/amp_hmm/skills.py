@@ -62,7 +62,8 @@ def make_models(skill: str, sequences, learn_cfg, seed: int) -> dict:
                          f"skill {skill!r}, none given")
     states = int(learn_cfg.n_states) or median_length(sequences)
     return {"hmm": SkillHMM(n_states=max(1, min(states, max(len(s) for s in sequences))),
-                            max_jump=int(learn_cfg.max_jump), n_iter=int(learn_cfg.n_iter), random_state=seed),
+                            max_jump=int(learn_cfg.max_jump), n_iter=int(learn_cfg.n_iter),
+                            n_init=int(learn_cfg.n_init), random_state=seed),
             "gmr": GMRSequence(int(components), random_state=seed),
             "lwr": LWRSequence(float(learn_cfg.lwr_bandwidth))}
 
@@ -85,11 +86,14 @@ def missing(fitted) -> list[str]:
     return [skill for skill in SKILLS if skill not in fitted]
 
 
+def hmm_sequences(hmm: SkillHMM, n: int) -> dict[str, list[int]]:
+    """{hmm: eq. 8-10 + stall rule, viterbi: most_likely}, n motions each."""
+    return {"hmm": hmm.generate(n), "viterbi": hmm.most_likely(n)}
+
+
 def generate(models: dict, n: int) -> dict[str, list[int]]:
     """method -> n generated motions: hmm (eq. 8-10 + stall rule), viterbi (most_likely), gmr, lwr."""
-    hmm = models["hmm"]
-    return {"hmm": hmm.generate(n), "viterbi": hmm.most_likely(n),
-            "gmr": models["gmr"].generate(n), "lwr": models["lwr"].generate(n)}
+    return {**hmm_sequences(models["hmm"], n), "gmr": models["gmr"].generate(n), "lwr": models["lwr"].generate(n)}
 
 
 def hmm_sequence(hmm: SkillHMM, n: int, mode: str = "greedy") -> list[int]:

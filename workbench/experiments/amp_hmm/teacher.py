@@ -1,10 +1,12 @@
 """Scripted AMP teachers (seed 000): the script an engineer writes to assemble one part, skill by
 skill, on the modular cell, with the variation real engineers show.
 
-Each skill is a template of instructions; the seeded choices are the part's pose in the tray,
-the order of independent single-axis moves (the modules a skill does not use get ready in
-parallel, in any order), an optional gripper opening before the first move, a second avoidance
-point, the order the lights are switched in and a second measure-and-adjust in alignment.
+Each skill label is one procedure (section III.A, with the resolution of the paper's contradictions
+that README states): the same template of instructions for every part that has the skill. The
+seeded choices (``amp.p_*``) are the part's pose in the tray, the order of independent single-axis
+moves, and optional steps an engineer adds: an early gripper opening, an extra approach point, a
+re-grasp, a second avoidance point, the AEMM coming down in two moves, the lights on before the CAM
+moves in, a second measure-and-adjust.
 The teacher knows the cell as an engineer does: taught positions (``amp.teach``) and the parts'
 drawings (``amp.parts``); where the part lies in the tray it leaves to the tray camera.
 """
@@ -23,6 +25,7 @@ def _fmt(v: float) -> str:
 
 
 FITS = ("peg", "ring")
+TRAY_TOP = 12.0  # mm: the tray's top face, where a part's bottom lies
 
 
 def reshape_cell(cell_cfg, part_cfg) -> None:
@@ -59,7 +62,7 @@ class AmpTeacher:
         self.mam_top = None  # set by the caller once the cell exists (the MAM plate's height)
         self.lines: list[str] = []
         self.points: dict[str, list[float]] = {}
-        self.holder = "mjrm"  # who holds the part now
+        self.bottom: float | None = None  # mm: the part's bottom while the MJRM holds it at the station
 
     # -- helpers ------------------------------------------------------------------------------
     def chance(self, p: float) -> bool:
@@ -93,51 +96,71 @@ class AmpTeacher:
         """The TCP height of a gripper holding the part ``depth`` below its top, part bottom at ``bottom``."""
         return bottom + self.part.length - depth
 
-    # -- skills -------------------------------------------------------------------------------
+    # -- skills: one procedure per label (section III.A; README "Demonstrations") ------------
     def grasp(self) -> None:
-        t, skills = self.teach, self.part.skills
+        """The MJRM takes the part from the tray (where the tray camera finds it) and carries it to
+        the assembly area; meanwhile the fixture clamps the basal part and the MAM and the AEMM get
+        ready, in any order."""
+        t = self.teach
         if self.chance(self.cfg.p_open_first):
             self.add("IO manipulator off")
         self.add("IO fixture on")
-        ready = [["AxisMove 1 0"], ["AxisMove 2 0"]]
-        if "handover" in skills or "insert2" in skills:
-            ready.append([f"AxisMove 5 {self.aemm_axis(t.aemm_ready_z)}"])
-        if "alignment" in skills:
-            ready.append(["AxisMove 7 0"])
-        self.shuffled(*ready)
+        self.shuffled(["AxisMove 1 0"], ["AxisMove 2 0"], [f"AxisMove 5 {self.aemm_axis(t.aemm_ready_z)}"])
         self.add("ImageProcessing tray_pose")
         self.add(f"RobotMove {self.point('tray_above', -260.0, 0.0, t.tray_above_z)}", "RobotAdjusting")
-        tray_top = 12.0
-        grip = self.tcp_z(tray_top, t.grip_depth)
+        grip = self.tcp_z(TRAY_TOP, t.grip_depth)
+        if self.chance(self.cfg.p_approach):  # an extra approach point just above the part
+            self.add(f"RobotMove {self.point('grip_approach', 0.0, 0.0, grip + t.approach_gap, frame='vision')}")
         self.add(f"RobotMove {self.point('grip', 0.0, 0.0, grip, frame='vision')} speed={_fmt(t.approach_speed)}",
-                 "IO manipulator on",
-                 f"RobotMove {self.point('lift', 0.0, 0.0, t.tray_above_z, frame='vision')}")
-        self.add(f"RobotMove {self.point('avoid', *t.avoid)}")
+                 "IO manipulator on")
+        if self.chance(self.cfg.p_regrasp):  # opens and closes again to seat the part in the fingers
+            self.add("IO manipulator off", "IO manipulator on")
+        self.add(f"RobotMove {self.point('lift', 0.0, 0.0, t.tray_above_z, frame='vision')}",
+                 f"RobotMove {self.point('avoid', *t.avoid)}")
         if self.chance(self.cfg.p_second_avoid):
             self.add(f"RobotMove {self.point('avoid_alt', *t.avoid_alt)}")
         x, y = t.assembly_xy
         self.add(f"RobotMove {self.point('assembly_above', x, y, t.carry_z)}")
-        if "handover" in skills or "alignment" in skills:
+        if "handover" in self.part.skills or "alignment" in self.part.skills:
             bottom = t.measure_z
         else:  # straight on to an insertion: stop above the hole's entry
-            bottom = self.basal_top + t.entry_gap + 2.0
+            bottom = self.basal_top + t.entry_gap + t.approach_gap
+        self.bottom = bottom
         self.add(f"RobotMove {self.point('station', x, y, self.tcp_z(bottom, t.grip_depth))}")
 
-    def handover(self) -> None:
+    def aemm_take(self, bottom: float) -> None:
+        """The AEMM comes down onto the part (bottom at ``bottom``) the MJRM holds and grips it."""
         t = self.teach
-        grip = self.tcp_z(t.measure_z, t.aemm_grip_depth)
-        self.add("AxisMove 6 90")
-        self.add(f"AxisMove 5 {self.aemm_axis(grip)} speed={_fmt(t.approach_speed)}", "IO aemm on",
-                 "IO manipulator off")
+        grip = self.tcp_z(bottom, t.aemm_grip_depth)
+        if self.chance(self.cfg.p_aemm_approach):  # fast to just above the part, then slowly onto it
+            self.add(f"AxisMove 5 {self.aemm_axis(grip + t.approach_gap)}")
+        self.add(f"AxisMove 5 {self.aemm_axis(grip)} speed={_fmt(t.approach_speed)}", "IO aemm on")
+
+    def handover(self) -> None:
+        """The part is handed over to the AEMM, whose gripper holds it on the assembly axis with its
+        higher accuracy; the MJRM's fingers back off and take it again there (the same grip, now
+        centred on the AEMM's axis); the AEMM lets go and rises."""
+        t = self.teach
         x, y = t.assembly_xy
-        self.add(f"RobotMove {self.point('release_up', x, y, t.carry_z)}", f"RobotMove {self.point('avoid', *t.avoid)}")
-        self.holder = "aemm"
+        held = self.tcp_z(self.bottom, t.grip_depth)
+        self.add("AxisMove 6 90")
+        self.aemm_take(self.bottom)
+        self.add("IO manipulator off", f"RobotMove {self.point('back_off', x, y, held + t.back_off)}")
+        if self.chance(self.cfg.p_approach):  # an extra approach point on the way back
+            self.add(f"RobotMove {self.point('regrip_approach', x, y, held + t.approach_gap)}")
+        self.add(f"RobotMove {self.point('regrip', x, y, held)} speed={_fmt(t.approach_speed)}",
+                 "IO manipulator on", "IO aemm off", f"AxisMove 5 {self.aemm_axis(t.aemm_ready_z)}")
 
     def alignment(self) -> None:
+        """The CAM moves in and its lights go on (in either order), it measures the pose error of the
+        two parts and the MAM removes it (once or twice), a last measurement checks it, lights off, the
+        CAM moves out."""
         t = self.teach
-        self.shuffled([f"AxisMove 4 {_fmt(t.cam_in)}"], ["AxisMove 7 0"])
+        cam = [f"AxisMove 4 {_fmt(t.cam_in)}", "AxisMove 7 0"]
         lights = [f"LightSource upper {_fmt(t.light)}", f"LightSource lower {_fmt(t.light)}"]
-        self.add(*(lights[::-1] if self.chance(self.cfg.p_light_order) else lights))
+        if self.chance(self.cfg.p_light_order):
+            lights.reverse()
+        self.add(*(lights + cam if self.chance(self.cfg.p_lights_first) else cam + lights))
         self.add("ImageProcessing pose_error", "AdjustWithResult")
         if self.chance(self.cfg.p_remeasure):
             self.add("ImageProcessing pose_error", "AdjustWithResult")
@@ -145,38 +168,34 @@ class AmpTeacher:
         self.add(f"AxisMove 4 {_fmt(t.cam_out)}")
 
     def insert1(self) -> None:
+        """The MJRM moves the part down into the basal part, releases it and leaves."""
         t = self.teach
         x, y = t.assembly_xy
         entry = self.basal_top + t.entry_gap
-        if self.holder == "aemm":
-            self.add(f"AxisMove 5 {self.aemm_axis(self.tcp_z(entry, t.aemm_grip_depth))}",
-                     f"AxisMove 5 {self.aemm_axis(self.tcp_z(self.seated_bottom, t.aemm_grip_depth))} "
-                     f"speed={_fmt(t.insert_speed)}", "IO aemm off",
-                     f"AxisMove 5 {self.aemm_axis(t.aemm_ready_z)}")
-            return
+        if self.chance(self.cfg.p_approach):  # an extra approach point above the entry
+            self.add(f"RobotMove {self.point('entry_approach', x, y, self.tcp_z(entry + t.approach_gap, t.grip_depth))}")
         self.add(f"RobotMove {self.point('entry', x, y, self.tcp_z(entry, t.grip_depth))}",
                  f"RobotMove {self.point('seated', x, y, self.tcp_z(self.seated_bottom, t.grip_depth))} "
                  f"speed={_fmt(t.insert_speed)}", "IO manipulator off",
                  f"RobotMove {self.point('release_up', x, y, t.carry_z)}", f"RobotMove {self.point('avoid', *t.avoid)}")
+        if self.chance(self.cfg.p_second_avoid):
+            self.add(f"RobotMove {self.point('avoid_alt', *t.avoid_alt)}")
 
     def insert2(self) -> None:
-        """A tight fit pressed home by the AEMM's vertical axis under force control."""
+        """The AEMM takes the part from the MJRM (which leaves) and moves it down, adjusting its
+        vertical position to keep the contact force in ``teach.force_band`` (ForceControlAxis), then
+        releases it and rises."""
         t = self.teach
         fmin, fmax = t.force_band
         x, y = t.assembly_xy
+        self.aemm_take(self.bottom)
+        self.add("IO manipulator off", f"RobotMove {self.point('release_up', x, y, t.carry_z)}",
+                 f"RobotMove {self.point('avoid', *t.avoid)}")
         entry = self.basal_top + t.entry_gap
-        if self.holder == "mjrm":  # set the part on the entry, then the AEMM takes it from above
-            self.add(f"RobotMove {self.point('entry', x, y, self.tcp_z(entry - t.entry_gap, t.grip_depth))} "
-                     f"speed={_fmt(t.approach_speed)}")
-            self.add("AxisMove 6 90", f"AxisMove 5 {self.aemm_axis(self.tcp_z(entry - t.entry_gap, t.aemm_grip_depth))}",
-                     "IO aemm on", "IO manipulator off",
-                     f"RobotMove {self.point('release_up', x, y, t.carry_z)}")
         press = self.tcp_z(self.seated_bottom - t.press_depth, t.aemm_grip_depth)
-        self.add(f"ForceControlAxis 5 {self.aemm_axis(press)} {_fmt(fmin)} {_fmt(fmax)} speed={_fmt(t.insert_speed)}",
+        self.add(f"AxisMove 5 {self.aemm_axis(self.tcp_z(entry, t.aemm_grip_depth))}",
+                 f"ForceControlAxis 5 {self.aemm_axis(press)} {_fmt(fmin)} {_fmt(fmax)} speed={_fmt(t.insert_speed)}",
                  "IO aemm off", f"AxisMove 5 {self.aemm_axis(t.aemm_ready_z)}")
-        if self.holder == "mjrm":
-            self.add(f"RobotMove {self.point('avoid', *t.avoid)}")
-        self.holder = "aemm"
 
     def script(self) -> str:
         if self.mam_top is None:

@@ -75,7 +75,11 @@ def evaluate_run(run_dir: Path, job) -> Path:
     if n_seeds > 0:
         result["closed_loop"] = loop = run_closed_loop(run_dir, job, models, n_seeds)
         path.write_text(json.dumps(result, indent=1))
-        print(f"  closed loop: success rate {loop.get('success_rate')}")
+        if "binding_error" in loop:
+            print(f"  closed loop: not run: {loop['binding_error']}")
+        else:
+            print(f"  closed loop: success rate {loop['success_rate']:.0%} as generated"
+                  + (f", {loop['finetuned']['success_rate']:.0%} fine-tuned" if "finetuned" in loop else ""))
     return path
 
 
