@@ -47,3 +47,11 @@ def test_bound_scripts_keep_skill_labels_points_and_order():
     assert {i.skill for i in as_generated} == {"insert2"} and set(as_generated.points) == {"above", "seated"}
     assert parse(finetuned.text()).motions == TAUGHT.motions
     assert bindings["insert2"].left_out[0]["instruction"] == "AxisMove 5 -30.0"
+
+
+def test_only_the_essential_motions_are_required():
+    essential = [3, 7, 11]  # evaluate.essential's insert2: the AEMM, its gripper, ForceControlAxis
+    b = bind("insert2", [3, 7, 1, 3, 11, 7, 3], INSERT2, essential)  # no 5: left out, not refused
+    assert [m["motion"] for m in b.left_out] == [5] and not b.dropped
+    with pytest.raises(BindingError, match="has no 11"):
+        bind("insert2", [3, 7, 5, 1, 3, 3, 7, 3], INSERT2, essential)

@@ -8,9 +8,9 @@ generated motion numbers with the taught procedure's (``difflib.SequenceMatcher`
 matching runs, in order); each aligned generated motion takes the taught instruction it aligns
 with. What does not align is listed, never silently lost: ``dropped`` (generated motions with no
 taught instruction at their place) and ``left_out`` (taught instructions no generated motion
-asked for). A generated sequence that lacks a motion number of the taught procedure altogether
-(e.g. no ``11`` in insert2) cannot do the skill: binding raises ``BindingError`` naming the skill
-and the motions.
+asked for). A generated sequence that lacks one of the skill's essential motions altogether
+(``evaluate.essential``, from section III.A; e.g. no ``11`` in insert2) cannot do the skill:
+binding raises ``BindingError`` naming the skill and the motions.
 
 **Fine-tuning** (the paper deploys its sequences "after finetuning"; ``evaluate.finetune``) is a
 named, reported step after binding: the left-out taught instructions are put back at their taught
@@ -74,14 +74,16 @@ class Binding:
                 "dropped": self.dropped, "left_out": self.left_out}
 
 
-def bind(skill: str, generated: list[int], taught: list[Instruction]) -> Binding:
-    """Align ``generated`` with the taught procedure ``taught`` (see the module docstring)."""
+def bind(skill: str, generated: list[int], taught: list[Instruction], essential=None) -> Binding:
+    """Align ``generated`` with the taught procedure ``taught`` (see the module docstring); a
+    sequence without one of the ``essential`` motions (default: every motion of ``taught``) is refused."""
     motions = [i.motion for i in taught]
-    absent = sorted(set(motions) - set(generated))
+    needed = set(motions) if essential is None else set(essential) & set(motions)
+    absent = sorted(needed - set(generated))
     if absent:
         raise BindingError(f"{skill}: the generated sequence {' '.join(map(str, generated))} has no "
                            f"{', '.join(map(str, absent))} ({', '.join(MOTION_NAMES.get(m, '?') for m in absent)}), "
-                           f"which the skill's taught procedure {' '.join(map(str, motions))} cannot do without")
+                           f"which the skill cannot do without (its taught procedure: {' '.join(map(str, motions))})")
     binding = Binding(skill, list(generated), [])
     matcher = difflib.SequenceMatcher(None, motions, list(generated), autojunk=False)
     for op, t0, t1, g0, g1 in matcher.get_opcodes():
@@ -127,10 +129,14 @@ def taught_script(cfg) -> Script:
         cell.close()
 
 
-def bound_scripts(generated: dict[str, list[int]], taught: Script) -> tuple[dict[str, Binding], Script, Script]:
-    """(skill -> Binding, the script as generated, the fine-tuned script)."""
+def bound_scripts(generated: dict[str, list[int]], taught: Script,
+                  essential: dict | None = None) -> tuple[dict[str, Binding], Script, Script]:
+    """(skill -> Binding, the script as generated, the fine-tuned script); ``essential``: skill ->
+    the motions it cannot do without (``evaluate.essential``; default every taught motion)."""
     procedures = taught_procedures(taught)
-    bindings = {skill: bind(skill, motions, procedures.get(skill, [])) for skill, motions in generated.items()}
+    essential = essential or {}
+    bindings = {skill: bind(skill, motions, procedures.get(skill, []), essential.get(skill))
+                for skill, motions in generated.items()}
     as_generated = [i for b in bindings.values() for i in b.instructions]
     finetuned = [i for skill, b in bindings.items() for i in b.finetuned(procedures.get(skill, []))]
     return (bindings, Script(tuple(as_generated), "<closed loop>", dict(taught.points)),
@@ -173,7 +179,8 @@ def run_closed_loop(run_dir, cfg, models: dict, n_seeds: int) -> dict:
     out_dir.mkdir(parents=True, exist_ok=True)
     out = {"part": name, "skills": skills, "generated": generated, "runs": [], "success_rate": 0.0}
     try:
-        bindings, as_generated, finetuned = bound_scripts(generated, taught_script(loop_config(cfg)))
+        bindings, as_generated, finetuned = bound_scripts(generated, taught_script(loop_config(cfg)),
+                                                          {k: list(v) for k, v in cfg.evaluate.essential.items()})
     except BindingError as exc:
         return out | {"binding_error": str(exc)}
     out["binding"] = {skill: b.summary() for skill, b in bindings.items()}

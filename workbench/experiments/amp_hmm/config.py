@@ -131,6 +131,14 @@ class AmpEvaluateConfig:
         "max_jump=2": {"max_jump": 2}, "n_states=11": {"n_states": 11}})
     closed_loop_seeds: int = 10  # gear-piece onto gear-shaft runs with the generated sequences
     closed_loop_part: str = "gear"  # the new part (of amp.parts, not in amp.order) they assemble
+    # per skill, the motions it cannot do without (section III.A): binding refuses a generated
+    # sequence that lacks one of them; the others are listed when left out, not refused
+    essential: dict[str, list[int]] = field(default_factory=lambda: {
+        "grasp": [1, 5, 9, 12],  # robot moves, gripper, tray image and the robot adjusting to it
+        "handover": [3, 5, 7],  # the AEMM comes down, both grippers
+        "alignment": [4, 8, 9, 10],  # CAM in, lights, image processing, adjust with the result
+        "insert1": [1, 5],  # the MJRM moves the part down and releases it
+        "insert2": [3, 7, 11]})  # the AEMM, its gripper, ForceControlAxis
     # fine-tuning (the paper's "after finetuning"): also run the bound script with the taught
     # instructions the generated sequences left out put back, reported beside the runs as generated
     finetune: bool = True
