@@ -58,3 +58,17 @@ def test_states_no_demonstration_reaches_keep_a_valid_model():
     hmm = SkillHMM(n_states=5, max_jump=1, random_state=0).fit(seqs)
     assert np.allclose(hmm.emissionprob_.sum(axis=1), 1.0)
     assert np.isfinite(hmm.score(seqs)) and hmm.generate(3) == [1, 5, 1]
+
+
+def test_default_is_the_papers_strict_left_to_right_and_restarts_keep_the_most_likely():
+    hmm = SkillHMM(n_states=5)
+    i, j = np.indices((5, 5))
+    assert np.array_equal(hmm.band(), (j == i) | (j == i + 1))  # a_ij = 0 unless j = i or i + 1
+    demos = grasp_demos(seed=2)
+    # the first restart is the single run (same seed), so the best of 6 is at least as likely
+    one = SkillHMM(n_states=11, n_init=1, n_iter=50, random_state=4).fit(demos)
+    six = SkillHMM(n_states=11, n_init=6, n_iter=50, random_state=4).fit(demos)
+    assert six.log_likelihood_ >= one.log_likelihood_
+    assert np.all(six.transmat_[~six.band()] == 0)
+    with pytest.raises(ValueError, match="n_init"):
+        SkillHMM(n_init=0).fit(demos)

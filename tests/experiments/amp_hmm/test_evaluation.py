@@ -12,7 +12,7 @@ from workbench.experiments.amp_hmm.paper import GENERATED
 from workbench.experiments.amp_hmm.segment import Segment
 from workbench.experiments.amp_hmm.skills import fit_skill, fit_skills, generate, median_length
 
-LEARN = LearnConfig(n_iter=30)  # the default HMM: strictly left to right, a state per median step
+LEARN = LearnConfig(n_iter=30, n_init=2)  # the default HMM: strictly left to right, a state per median step
 EVAL = EvaluateConfig(bleu_order=4, smoothing="exp", variants={"max_jump=2": {"max_jump": 2}})
 
 

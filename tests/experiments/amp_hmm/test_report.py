@@ -28,7 +28,7 @@ def test_sweep_aggregates_bleu_over_seeds(tmp_path):
         (d / ".hydra" / "overrides.yaml").write_text(yaml.safe_dump([f"seed={seed}", f"learn.n_states={n_states}"]))
         (d / "run.json").write_text(json.dumps({"experiment": "amp_test", "seed": seed, "demos": []}))
         segs = [s for s in amp_segments(seed) if s.skill in ("grasp", "insert1")]
-        ev = evaluate(segs, LearnConfig(n_states=n_states, n_iter=20),
+        ev = evaluate(segs, LearnConfig(n_states=n_states, n_iter=20, n_init=2),
                       EvaluateConfig(leave_one_part_out=job < 2, variants={}), seed, progress=False)
         if job == 0:
             ev["closed_loop"] = {"runs": [], "success_rate": 0.8}

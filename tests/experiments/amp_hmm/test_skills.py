@@ -10,7 +10,7 @@ from workbench.experiments.amp_hmm.segment import Segment
 from workbench.experiments.amp_hmm.skills import (describe, fit_skills, generate, hmm_sequence, load_lengths,
                                                   load_models, median_length, missing, save_models, skill_lengths)
 
-LEARN = LearnConfig(n_states=6, n_iter=30)
+LEARN = LearnConfig(n_states=6, n_iter=30, n_init=2)
 
 
 def test_fit_skills_keeps_structure_skips_and_filters():
