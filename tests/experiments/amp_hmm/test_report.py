@@ -51,5 +51,5 @@ def test_sweep_aggregates_bleu_over_seeds(tmp_path):
     assert lopo.rows[0][:3] == ["`learn.n_states=4`", "grasp", "2"] and lopo.rows[0][3] == mean_std(per_job)
     assert all(row[0] != "`learn.n_states=6`" for row in lopo.rows + lopo_adaptive.rows)
     assert loop.columns[2:4] == ["success as generated [%]", "fine-tuned [%]"]
-    assert loop.rows[0][:3] == ["`learn.n_states=4`", "2", "80 ± 0"] and loop.rows[1][2] == "-"
+    assert loop.rows[0][:3] == ["`learn.n_states=4`", "1", "80 ± 0"] and loop.rows[1][1:3] == ["0", "-"]
     assert "Skill sequences: BLEU over seeds" in md and "adaptive order" in md

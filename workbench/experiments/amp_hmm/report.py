@@ -317,8 +317,8 @@ def sweep_blocks(groups: dict[str, list[Path]]) -> list[Block]:
         generated = [r for r in (_loop_rate(e) for e in evs) if r is not None]
         tuned = [r for r in (_loop_rate(e, True) for e in evs) if r is not None]
         refused = sum(1 for e in evs if (e.get("closed_loop") or {}).get("binding_error"))
-        rows.append([f"`{setting}`" if setting != "(all jobs)" else setting, str(len(evs)), mean_std(generated, 0),
+        rows.append([f"`{setting}`" if setting != "(all jobs)" else setting, str(len(generated)), mean_std(generated, 0),
                      mean_std(tuned, 0) if tuned else "-", str(refused)])
     return blocks + [Heading("Closed loop over seeds", 3),
-                     Table(["setting", "jobs", "success as generated [%]", "fine-tuned [%]",
+                     Table(["setting", "jobs with a closed loop", "success as generated [%]", "fine-tuned [%]",
                             "jobs whose binding was refused"], rows)]
