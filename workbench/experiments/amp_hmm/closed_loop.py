@@ -67,7 +67,8 @@ class Binding:
     def finetuned(self, taught: list[Instruction]) -> list[Instruction]:
         """The bound instructions with the left-out taught ones put back at their taught place."""
         keep = {id(i) for i in self.instructions}
-        return [i for k, i in enumerate(taught) if id(i) in keep or k in {m["position"] for m in self.left_out}]
+        put_back = {m["position"] for m in self.left_out}
+        return [i for k, i in enumerate(taught) if id(i) in keep or k in put_back]
 
     def summary(self) -> dict:
         return {"generated": self.generated, "bound": [i.motion for i in self.instructions],

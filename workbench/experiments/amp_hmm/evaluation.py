@@ -78,12 +78,13 @@ def variants(segments: list[Segment], learn_cfg, eval_cfg, seed: int) -> dict:
     """{name: {skill: {hmm, viterbi, hmm_adaptive, viterbi_adaptive}}}: the HMMs refitted with each
     named option of ``evaluate.variants`` (learn keys over the run's), scored against all demonstrations."""
     out = {}
+    base = settings(learn_cfg)
     for name, overrides in dict(eval_cfg.variants).items():
-        cfg = {**settings(learn_cfg), **dict(overrides)}
-        unknown = sorted(set(overrides) - set(settings(learn_cfg)))
+        cfg = {**base, **dict(overrides)}
+        unknown = sorted(set(overrides) - set(base))
         if unknown:
             raise ValueError(f"evaluate.variants.{name}: {unknown} are not learn keys; expected some of "
-                             + ", ".join(settings(learn_cfg)))
+                             + ", ".join(base))
         table = {}
         for skill, segs in demonstrations(segments).items():
             refs = [s.motions for s in segs]
