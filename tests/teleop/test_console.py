@@ -60,7 +60,7 @@ def console_demo(tmp_path_factory):
     finally:
         session.__exit__()
     assert not worker.is_alive()
-    return {"cfg": cfg, "run": tmp / "console", "shown": shown, "tmp": tmp}
+    return {"cfg": cfg, "run": tmp / "console", "shown": shown, "tmp": tmp, "app": app}
 
 
 def test_console_shows_attention_segments_positions_and_refusals(console_demo):
@@ -74,6 +74,13 @@ def test_console_shows_attention_segments_positions_and_refusals(console_demo):
     assert "idle: press n to start demonstration 1" in shown["17:enter"]
     assert "→  jog the axis one step in +" in shown["help"] and "ImageProcessing" not in shown["help"]
     assert "1  selective attention on Ip1" in shown["help"] and shown["after help"] == "Screen"
+
+
+def test_a_refresh_while_the_console_closes_is_a_no_op(console_demo):
+    # the refresh timer fires while Textual prunes the panels at shutdown (seen on a loaded machine)
+    app = console_demo["app"]
+    assert not app.is_running
+    app.refresh_status()
 
 
 def test_console_demonstration_is_recorded_as_algorithm_1_segments(console_demo):

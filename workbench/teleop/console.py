@@ -95,7 +95,7 @@ class TeleopConsole(App):
     # -- status -----------------------------------------------------------------------------------
     def refresh_status(self) -> None:
         s = self.session.status()
-        if not s:
+        if not s or not self.is_running:  # shutting down: the refresh timer outlives the panels
             return
         sel, main = s["selection"], self.screen_stack[0]  # the panels, also while the help is open
         main.query_one("#axes", Static).update(self._axes(s, sel))
