@@ -222,8 +222,14 @@ def test_a_fixture_on_a_stage_clamps_a_part_and_moves_it(config):
         stage.move(x=30.0)
         cell.settle(1.5)
         assert np.array(peg.pose()[0]) - start == pytest.approx([30.0, 0.0, 0.0], abs=0.02)
+
+        def touching():
+            return bool(p.getContactPoints(stage.body, peg.body, linkIndexA=clamp.link, physicsClientId=cell.client))
+        assert not touching()  # clamped: one rigid assembly, the weld carries the part
         clamp.release()
-        assert cell.io()["clamp"]["closed"] is False
+        cell.settle(0.1)
+        assert cell.io()["clamp"]["closed"] is False and touching()  # released: it rests on the plate again
+        assert np.array(peg.pose()[0]) - start == pytest.approx([30.0, 0.0, 0.0], abs=0.02)
 
 
 def test_a_fixture_must_sit_on_a_link_and_name_known_parts(config):
@@ -251,7 +257,8 @@ def test_parts_rest_on_their_support(modular_cell):
     tray, target, basal = (modular_cell.parts[n] for n in ("tray", "target", "basal"))
     assert target.pose()[0][2] - target.spec.extra["bottom_offset"] == pytest.approx(tray.top, abs=1e-3)
     plate = modular_cell.parts["basal"].support()
-    assert basal.pose()[0][2] == pytest.approx(plate[2], abs=2e-3)  # a hole's frame is its bottom
+    # a part's frame is its centre of mass, bottom_offset above its bottom
+    assert basal.pose()[0][2] - basal.spec.extra["bottom_offset"] == pytest.approx(plate[2], abs=2e-3)
     assert basal.pose()[0][:2] == pytest.approx(plate[:2], abs=1e-3)
 
 
@@ -314,7 +321,7 @@ def test_a_ring_with_a_bottom_chamfer_goes_down_over_a_shaft(config):
                                      physicsClientId=c.client)
                 c.step()
             (rx, ry, rz), _ = ring.pose()
-            assert rz == pytest.approx(shaft.support()[2], abs=0.05), offset  # down on the plate
+            assert rz - ring.spec.extra["bottom_offset"] == pytest.approx(shaft.support()[2], abs=0.05), offset  # down
             assert np.hypot(rx - x, ry - y) < 0.01
 
 

@@ -54,7 +54,8 @@ def home_gap(cell: Cell) -> float:
     """Gap (mm) between the sleeve's bottom and the cavity's top with m1 and m3 at home: measured
     on the first call (on a fresh cell), then remembered on the cell."""
     if not hasattr(cell, "_features_home_gap"):
-        cell._features_home_gap = cell.parts["sleeve"].pose()[0][2] - cell.parts["cavity"].top
+        sleeve = cell.parts["sleeve"]
+        cell._features_home_gap = sleeve.pose()[0][2] - sleeve.spec.extra["bottom_offset"] - cell.parts["cavity"].top
     return cell._features_home_gap
 
 
@@ -115,6 +116,7 @@ def glue_cell() -> Cell:
     cell.settle(0.5)
     sleeve, cavity, m1 = cell.parts["sleeve"], cell.parts["cavity"], cell.manipulators["m1"]
     (sx, sy, sz), (cx, cy, cz) = sleeve.pose()[0], cavity.pose()[0]
+    sz -= sleeve.spec.extra["bottom_offset"]  # the sleeve's bottom
     floor = cz - cavity.spec.extra["bottom_offset"] + 0.05
     m1.move(x=cx - sx, y=cy - sy, z=cavity.top + 0.3 - sz)
     wait(cell, "m1", what="above the cavity")
@@ -125,7 +127,7 @@ def glue_cell() -> Cell:
     m1.move(z=floor - sz + 12.0)
     wait(cell, "m1", what="moving out")
     (sx, sy, sz) = sleeve.pose()[0]  # over the cavity, down on the plate
-    assert math.hypot(sx - cx, sy - cy) < 0.01 and sz < floor, (sx, sy, sz)
+    assert math.hypot(sx - cx, sy - cy) < 0.01 and sz - sleeve.spec.extra["bottom_offset"] < floor, (sx, sy, sz)
     cell._glue_needle_home = np.asarray(cell.parts["needle"].pose()[0])
     return cell
 

@@ -43,10 +43,9 @@ class Part:
         if not cfg.inertia_scale > 0:
             raise ConfigError(f"cell.parts.{spec.name}.inertia_scale", f"got {cfg.inertia_scale}, expected > 0")
         if cfg.inertia_scale != 1.0:
-            for link in range(-1, p.getNumJoints(self.body, physicsClientId=client)):
-                inertia = p.getDynamicsInfo(self.body, link, physicsClientId=client)[2]
-                p.changeDynamics(self.body, link, localInertiaDiagonal=[v * cfg.inertia_scale for v in inertia],
-                                 physicsClientId=client)
+            inertia = p.getDynamicsInfo(self.body, -1, physicsClientId=client)[2]
+            p.changeDynamics(self.body, -1, localInertiaDiagonal=[v * cfg.inertia_scale for v in inertia],
+                             physicsClientId=client)
         self.place(cfg.position, cfg.yaw)
 
     def place(self, xy, yaw_deg: float) -> None:

@@ -1,5 +1,7 @@
 """A clamping fixture (IO): on `clamp`, every listed part that touches the fixture's link is held
-to it where it lies; `release` lets them go. A fixture on a stage's plate moves its parts with it."""
+to it where it lies; `release` lets them go. A fixture on a stage's plate moves its parts with it.
+A clamped part and the link are one rigid assembly: their contact is left out while clamped (the
+weld carries the load, and a part's resting contacts would cost most of a physics step)."""
 
 from __future__ import annotations
 
@@ -23,9 +25,14 @@ class Fixture:
             if name not in self.clamped and p.getContactPoints(self.body, part, linkIndexA=self.link,
                                                                physicsClientId=self.client):
                 self.clamped[name] = weld(self.client, self.body, self.link, part)
+                self._collide(part, False)
         return sorted(self.clamped)
 
     def release(self) -> None:
-        for constraint in self.clamped.values():
+        for name, constraint in self.clamped.items():
             p.removeConstraint(constraint, physicsClientId=self.client)
+            self._collide(self.parts[name], True)
         self.clamped = {}
+
+    def _collide(self, part: int, enable: bool) -> None:
+        p.setCollisionFilterPair(self.body, part, self.link, -1, int(enable), physicsClientId=self.client)

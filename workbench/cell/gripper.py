@@ -47,11 +47,9 @@ class Gripper:
         self._attach(name, self.parts[name])
 
     def _collide(self, body: int, enable: bool) -> None:
-        """Collisions between the palm and fingers and every link of a part (compounds have many)."""
-        c = self.m.client
+        """Collisions between the palm and fingers and a part (one rigid body)."""
         for link in [self.m.palm_link, *self.m.finger_links]:
-            for part_link in range(-1, p.getNumJoints(body, physicsClientId=c)):
-                p.setCollisionFilterPair(self.m.body, body, link, part_link, int(enable), physicsClientId=c)
+            p.setCollisionFilterPair(self.m.body, body, link, -1, int(enable), physicsClientId=self.m.client)
 
     @property
     def done(self) -> bool:

@@ -12,7 +12,7 @@ from typing import Callable
 from omegaconf import OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
-from workbench.cell.geometry import BodySpec, Shape
+from workbench.cell.geometry import BodySpec, Shape, centred
 from workbench.errors import ConfigError
 
 HULL_MARGIN = 1e-3  # mm: Bullet grows convex hulls outward by ~1e-3 units; holes compensate
@@ -53,12 +53,12 @@ class DrawnCylinder(Shape):
 
     segments: int = 96
 
-    def visual(self, client: int) -> int:
+    def drawn(self) -> Shape:
         r, length = self.size
         ring = [(r * math.cos(2 * math.pi * k / self.segments), r * math.sin(2 * math.pi * k / self.segments), z)
                 for z in (-length / 2, length / 2) for k in range(self.segments)]
         return Shape("convex", vertices=tuple(ring), position=self.position, orientation=self.orientation,
-                     color=self.color).visual(client)
+                     color=self.color)
 
 
 @dataclass
@@ -105,8 +105,7 @@ def peg(name: str, cfg: PegConfig) -> BodySpec:
 
     if cfg.shape == "cylinder" and c == 0:
         shapes = (cylinder(cfg.radius, cfg.length),)
-    elif cfg.shape == "cylinder":  # a 48-sided frustum for the chamfer on top (the body's first shape:
-        #                            it sits at the origin), an exact cylinder below
+    elif cfg.shape == "cylinder":  # a 48-sided frustum for the chamfer on top, an exact cylinder below
         body = cylinder(cfg.radius, cfg.length - c, position=(0.0, 0.0, -c / 2))
         top, n = cfg.length / 2, 48
         ring = [(r * math.cos(2 * math.pi * k / n), r * math.sin(2 * math.pi * k / n), z)
@@ -118,8 +117,9 @@ def peg(name: str, cfg: PegConfig) -> BodySpec:
         raise ConfigError(f"cell.parts.{name}.chamfer", "expected 0 for a box peg (chamfers are for cylinders)")
     else:
         raise ConfigError(f"cell.parts.{name}.shape", f"got {cfg.shape!r}, expected cylinder or box")
+    shapes, centroid = centred(shapes)  # the chamfer moves it a little below the middle
     return BodySpec(name, shapes, mass=cfg.mass, friction=cfg.friction,
-                    extra={"bottom_offset": cfg.length / 2, "height": cfg.length,
+                    extra={"bottom_offset": cfg.length / 2 + centroid[2], "height": cfg.length,
                            "radius": cfg.radius, "outer_radius": cfg.radius})
 
 
@@ -152,8 +152,9 @@ def hole(name: str, cfg: HoleConfig) -> BodySpec:
                + corners(outer, 0.0, theta) + corners(outer, h, theta)
                + corners(inner + c, h, theta) + (corners(inner, h - c, theta) if c > 0 else []))
         shapes.append(Shape("convex", vertices=tuple(pts), color=tuple(cfg.color)))
-    return BodySpec(name, tuple(shapes), mass=cfg.mass, friction=cfg.friction,
-                    extra={"bottom_offset": 0.0, "height": h, "radius": inner - HULL_MARGIN,
+    shapes, centroid = centred(tuple(shapes))  # about half way up
+    return BodySpec(name, shapes, mass=cfg.mass, friction=cfg.friction,
+                    extra={"bottom_offset": centroid[2], "height": h, "radius": inner - HULL_MARGIN,
                            "outer_radius": outer - HULL_MARGIN})
 
 
