@@ -18,7 +18,7 @@ PARTS = list(CFG.amp.order) + [CFG.evaluate.closed_loop_part]
 AMP, CELL = OmegaConf.to_object(CFG.amp), OmegaConf.to_object(CFG.cell)
 NO_OPTIONS = dataclasses.replace(AMP, **{f.name: 0.0 for f in dataclasses.fields(AMP) if f.name.startswith("p_")})
 # the motions the optional steps add, per skill (amp.p_*: see the teacher)
-OPTIONAL = {"grasp": Counter({5: 3, 1: 2}), "handover": Counter({3: 1, 1: 1}), "alignment": Counter({9: 1, 10: 1}),
+OPTIONAL = {"grasp": Counter({5: 3, 1: 2}), "handover": Counter({3: 1, 1: 1}), "alignment": Counter({9: 2, 10: 2}),
             "insert1": Counter({1: 2}), "insert2": Counter({3: 1})}
 
 

@@ -88,8 +88,10 @@ class AmpDemoConfig:
     p_regrasp: float = 0.2  # grasp: opens and closes the gripper again to seat the part (5 5)
     p_second_avoid: float = 0.3  # grasp, insert1: passes a second avoidance point (1)
     p_aemm_approach: float = 0.3  # handover, insert2: the AEMM comes down in two moves (3)
-    p_lights_first: float = 0.5  # alignment: the lights go on before the CAM moves in (8 8 4 4)
-    p_remeasure: float = 0.4  # alignment: measures and adjusts a second time (9 10)
+    p_lights_first: float = 0.0  # alignment: the lights go on before the CAM moves in (8 8 4 4; the
+    #                              paper moves the CAM first: with both orders in the demonstrations a
+    #                              left-to-right HMM generates neither, e.g. 4 4 9 10 with no light on)
+    p_remeasure: float = 0.4  # alignment: measures and adjusts once more (9 10), again at most twice
     p_light_order: float = 0.5  # alignment: switches the lower light first (not visible: both 8)
     timeout: float = 30.0  # s, an instruction that runs longer fails
     teach: AmpTeachConfig = field(default_factory=AmpTeachConfig)

@@ -26,6 +26,7 @@ def _fmt(v: float) -> str:
 
 FITS = ("peg", "ring")
 TRAY_TOP = 12.0  # mm: the tray's top face, where a part's bottom lies
+MAX_REMEASURES = 2  # alignment: measure-and-adjust at most three times in all
 
 
 def reshape_cell(cell_cfg, part_cfg) -> None:
@@ -99,13 +100,15 @@ class AmpTeacher:
     # -- skills: one procedure per label (section III.A; README "Demonstrations") ------------
     def grasp(self) -> None:
         """The MJRM takes the part from the tray (where the tray camera finds it) and carries it to
-        the assembly area; meanwhile the fixture clamps the basal part and the MAM and the AEMM get
-        ready, in any order."""
+        the assembly area; meanwhile the fixture clamps the basal part, the MAM's axes get ready in
+        any order ("the single-axis motion sequence in a certain module" is random, section III.A),
+        then the AEMM's."""
         t = self.teach
         if self.chance(self.cfg.p_open_first):
             self.add("IO manipulator off")
         self.add("IO fixture on")
-        self.shuffled(["AxisMove 1 0"], ["AxisMove 2 0"], [f"AxisMove 5 {self.aemm_axis(t.aemm_ready_z)}"])
+        self.shuffled(["AxisMove 1 0"], ["AxisMove 2 0"])
+        self.add(f"AxisMove 5 {self.aemm_axis(t.aemm_ready_z)}")
         self.add("ImageProcessing tray_pose")
         self.add(f"RobotMove {self.point('tray_above', -260.0, 0.0, t.tray_above_z)}", "RobotAdjusting")
         grip = self.tcp_z(TRAY_TOP, t.grip_depth)
@@ -152,9 +155,10 @@ class AmpTeacher:
                  "IO manipulator on", "IO aemm off", f"AxisMove 5 {self.aemm_axis(t.aemm_ready_z)}")
 
     def alignment(self) -> None:
-        """The CAM moves in and its lights go on (in either order), it measures the pose error of the
-        two parts and the MAM removes it (once or twice), a last measurement checks it, lights off, the
-        CAM moves out."""
+        """The CAM moves in, its lights go on, it measures the pose error of the two parts and the MAM
+        removes it (up to three times, until the engineer is content), a last measurement checks it,
+        lights off, the CAM moves out (section III.A: "First, the CAM is moved ... Second, the upper
+        light source is opened ... Third, the 3-DOF MAM is adjusted")."""
         t = self.teach
         cam = [f"AxisMove 4 {_fmt(t.cam_in)}", "AxisMove 7 0"]
         lights = [f"LightSource upper {_fmt(t.light)}", f"LightSource lower {_fmt(t.light)}"]
@@ -162,7 +166,9 @@ class AmpTeacher:
             lights.reverse()
         self.add(*(lights + cam if self.chance(self.cfg.p_lights_first) else cam + lights))
         self.add("ImageProcessing pose_error", "AdjustWithResult")
-        if self.chance(self.cfg.p_remeasure):
+        for _ in range(MAX_REMEASURES):
+            if not self.chance(self.cfg.p_remeasure):
+                break
             self.add("ImageProcessing pose_error", "AdjustWithResult")
         self.add("ImageProcessing pose_error", "LightSource upper 0", "LightSource lower 0")
         self.add(f"AxisMove 4 {_fmt(t.cam_out)}")
