@@ -52,6 +52,7 @@ test-fast: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/python bench/record_throughput.py
 	$(BIN)/python bench/amp_hmm.py
+	$(BIN)/python bench/part_bodies.py
 
 clean:
 	rm -rf recordings/*/ reports/*/ outputs multirun

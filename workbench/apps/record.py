@@ -27,8 +27,11 @@ def main(cfg) -> None:
     for d in run["demos"]:
         print(f"  {d['outcome']:8s} {d['mcap']}")
     first = run["demos"][0]
-    print(f"open: rerun {first['rrd']}   (or: workbench view {first['rrd']})")
-    print(f"      Foxglove, or any MCAP tool (`mcap info`), on {first['mcap']}")
+    lead = "open:"
+    if first.get("rrd"):  # record.rerun=false writes no .rrd
+        print(f"open: rerun {first['rrd']}   (or: workbench view {first['rrd']})")
+        lead = "     "
+    print(f"{lead} Foxglove, or any MCAP tool (`mcap info`), on {first['mcap']}")
     print(f"report: workbench report run={out}")
 
 
