@@ -26,6 +26,7 @@ def _fmt(v: float) -> str:
 
 FITS = ("peg", "ring")
 TRAY_TOP = 12.0  # mm: the tray's top face, where a part's bottom lies
+RIGID_WELDS = 100.0  # the target's and basal part's inertia_scale unless the cell config sets one
 MAX_REMEASURES = 2  # alignment: measure-and-adjust at most three times in all
 
 
@@ -46,7 +47,12 @@ def reshape_cell(cell_cfg, part_cfg) -> None:
         basal = peg | dict(length=part_cfg.depth, mass=0.05, color=[0.55, 0.57, 0.6, 1.0])
     else:
         raise ConfigError("amp.parts.<part>.fit", f"got {part_cfg.fit!r}, expected one of {', '.join(FITS)}")
-    parts["target"], parts["basal"] = target | keep("target"), basal | keep("basal")
+    # welded (gripped, clamped) gram parts need rigid welds: Bullet lets a weld of a light part to a
+    # heavy link turn ~0.3° under 50 mN (PartConfig.inertia_scale); a gear-shaft that tilts in its
+    # clamp jams the 5 µm-clearance gear-piece
+    rigid = lambda name: {"inertia_scale": parts[name].get("inertia_scale", RIGID_WELDS)}  # noqa: E731
+    parts["target"] = target | keep("target") | rigid("target")
+    parts["basal"] = basal | keep("basal") | rigid("basal")
 
 
 class AmpTeacher:
