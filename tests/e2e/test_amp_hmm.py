@@ -88,13 +88,7 @@ def test_learn_evaluate_report(amp_work, amp_run):
     left_out = any(b["left_out"] for b in loop["binding"].values())
     assert ("finetuned" in loop) == left_out
     final = loop["finetuned"]["runs"][0] if left_out else run
-    if final["success"]:
-        assert final["outcome"] == "success" and final["depth_mm"] > 0.9 * 16.0, final
-    else:  # measured (README, closed loop): the CAM's ~0.15 mm pixels leave the alignment a residual
-        #    of up to ~20 µm against the fit's 5 µm radial clearance; the gear then stops on the shaft
-        #    under insert2's force limit, never earlier (binding, vision, handover all did their part)
-        assert final["failed_instruction"].startswith("ForceControlAxis"), final
-        assert final["lateral_error_mm"] > 0.005 and final["depth_mm"] > 0, final
+    assert final["success"] and final["outcome"] == "success" and final["depth_mm"] > 0.9 * 16.0, final
     page = (amp_work / "reports" / "amp_hmm" / "index.md").read_text()
     for text in ("BLEU", "Leave one part out", "Closed loop", "sacrebleu"):
         assert text.lower() in page.lower(), text

@@ -60,3 +60,14 @@ def test_who_does_what():
         if "handover" in demo:  # to the AEMM and back: the MJRM holds the part after it
             io = [(i.args["device"], i.args["state"]) for i in demo["handover"] if i.name == "IO"]
             assert io == [("aemm", True), ("manipulator", False), ("manipulator", True), ("aemm", False)], (name, io)
+
+
+def test_the_welded_parts_are_rigid_unless_the_cell_says_otherwise():
+    from workbench.experiments.amp_hmm.teacher import RIGID_WELDS, reshape_cell
+
+    cell = OmegaConf.create(OmegaConf.to_container(CFG.cell))
+    reshape_cell(cell, CFG.amp.parts["gear"])
+    assert cell.parts.target.inertia_scale == cell.parts.basal.inertia_scale == RIGID_WELDS == 100.0
+    cell.parts.basal.inertia_scale = 3.0
+    reshape_cell(cell, CFG.amp.parts["gear"])
+    assert cell.parts.basal.inertia_scale == 3.0 and cell.parts.target.kind == "hole"  # the gear-piece is a ring
