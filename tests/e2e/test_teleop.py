@@ -194,7 +194,7 @@ def test_live_view_serves_the_web_viewer_and_streams_each_demonstration(tmp_path
             session.run()
         _wait_until_still(saved)
         viewer.send_signal(signal.SIGINT)  # the viewer saves its file and exits
-        _, err = viewer.communicate(timeout=60)
+        _, err = viewer.communicate(timeout=180)  # a guard against a hung viewer: on a loaded machine it took > 60 s
     finally:
         viewer.kill()
         view.close()
