@@ -33,6 +33,24 @@ def _cached(text: str) -> str:
     return str(path)
 
 
+def _wavefront(meshes: list[tuple[np.ndarray, np.ndarray]]) -> str:
+    """Flat-shaded triangle meshes (vertices (n, 3), outward triangles (m, 3)) as one cached OBJ
+    file, one object each when there are several."""
+    lines, vertices, faces = [], 0, 0
+    for i, (pts, tris) in enumerate(meshes):
+        corners = pts[tris]
+        normals = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+        normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+        if len(meshes) > 1:
+            lines.append(f"o part{i}")
+        lines += [f"v {x:.9g} {y:.9g} {z:.9g}" for x, y, z in pts]
+        lines += [f"vn {x:.9g} {y:.9g} {z:.9g}" for x, y, z in normals]
+        lines += [f"f {a}//{k} {b}//{k} {c}//{k}"
+                  for k, (a, b, c) in enumerate(tris + 1 + vertices, start=faces + 1)]
+        vertices, faces = vertices + len(pts), faces + len(tris)
+    return _cached("\n".join(lines) + "\n")
+
+
 @dataclass(frozen=True)
 class Shape:
     kind: str  # box | cylinder | convex
@@ -67,14 +85,7 @@ class Shape:
 
     def obj_file(self) -> str:
         """The convex shape as a flat-shaded Wavefront OBJ in a cache folder, named by its content."""
-        pts, tris = self.triangles()
-        corners = pts[tris]
-        normals = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
-        normals /= np.linalg.norm(normals, axis=1, keepdims=True)
-        lines = [f"v {x:.9g} {y:.9g} {z:.9g}" for x, y, z in pts]
-        lines += [f"vn {x:.9g} {y:.9g} {z:.9g}" for x, y, z in normals]
-        lines += [f"f {a + 1}//{i + 1} {b + 1}//{i + 1} {c + 1}//{i + 1}" for i, (a, b, c) in enumerate(tris)]
-        return _cached("\n".join(lines) + "\n")
+        return _wavefront([self.triangles()])
 
     def drawn(self) -> "Shape":
         """The shape as the renderer draws it (a subclass may draw a finer mesh than it collides)."""
@@ -154,15 +165,11 @@ def centred(shapes: tuple[Shape, ...]) -> tuple[tuple[Shape, ...], np.ndarray]:
 def compound_obj(shapes: tuple[Shape, ...]) -> str:
     """Convex shapes as one Wavefront OBJ of one object each (Bullet loads it as a compound of
     convex hulls), vertices placed in the body frame; cached by content like ``Shape.obj_file``."""
-    lines, offset = [], 0
-    for i, s in enumerate(shapes):
+    meshes = []
+    for s in shapes:
         pts, tris = s.triangles()
-        pts = pts @ _rotation(s).T + np.asarray(s.position)
-        lines.append(f"o part{i}")
-        lines += [f"v {x:.9g} {y:.9g} {z:.9g}" for x, y, z in pts]
-        lines += [f"f {a + offset} {b + offset} {c + offset}" for a, b, c in tris + 1]
-        offset += len(pts)
-    return _cached("\n".join(lines) + "\n")
+        meshes.append((pts @ _rotation(s).T + np.asarray(s.position), tris))
+    return _wavefront(meshes)
 
 
 def _compound(client: int, shapes: tuple[Shape, ...], kind: str) -> int:
