@@ -53,6 +53,7 @@ bench: $(STAMP)
 	$(BIN)/python bench/record_throughput.py
 	$(BIN)/python bench/amp_hmm.py
 	$(BIN)/python bench/part_bodies.py
+	$(BIN)/python bench/writer.py
 
 clean:
 	rm -rf recordings/*/ reports/*/ outputs multirun

@@ -3,8 +3,10 @@ and each experiment's, and the AMP plot gained with the first instruction. Fast:
 
 from __future__ import annotations
 
+import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 import rerun as rr
 import rerun.blueprint as rrb
@@ -78,3 +80,36 @@ def test_rerun_sink_gains_the_amp_plot_with_the_first_instruction(tmp_path):
         sink.write("/amp/instruction", (i + 1) * 10**9, i + 1, _instruction(i))
     sink.close()
     assert _blueprint_view_names(tmp_path / "demo.rrd") == [["AMP motion", "cell", "events"], ["cell", "events"]]
+
+
+def _wrench(i: int) -> dict:
+    return {"fx": 0.1 * i, "fy": -0.1 * i, "fz": 1.0, "tx": 0.0, "ty": 0.0, "tz": 0.01 * i, "frame": "wrist"}
+
+
+def test_scalars_and_transforms_go_in_columns_with_every_row_at_its_time(tmp_path):
+    sink = RerunSink(tmp_path / "demo.rrd", "test-columns", [], ["wrist"])
+    n = 300
+    for i in range(n):
+        t_ns = i * 2_000_000  # 2 ms steps, written over ~1.2 s of wall time (as a recording writes them)
+        time.sleep(0.004)
+        sink.write("/wrench/wrist", t_ns, i, _wrench(i))
+        if i % 5 == 0:
+            sink.write("/tf", t_ns, i, [("peg", (0.001 * i, 0.0, 0.1), (0.0, 0.0, 0.0, 1.0))])
+        if i % 100 == 0:
+            sink.write("/events", t_ns, i, {"event": "mark", "i": i})
+    sink.close()
+    reader = rr.chunk.RrdReader(tmp_path / "demo.rrd")
+    df = reader.stream().collect().reader(index="step").to_pandas()
+    force = df[["step", "sim_time", "/wrench/wrist/force:Scalars:scalars"]].dropna()
+    assert force["step"].tolist() == list(range(n))
+    assert np.allclose([v.total_seconds() for v in force["sim_time"]], np.arange(n) * 0.002)
+    assert np.allclose(np.stack(force.iloc[-1, 2]).ravel(), [0.1 * (n - 1), -0.1 * (n - 1), 1.0])
+    peg = df[["step", "/peg:Transform3D:translation"]].dropna()
+    assert peg["step"].tolist() == list(range(0, n, 5))
+    assert np.allclose(np.stack(peg.iloc[-1, 1]).ravel(), [0.001 * (n - 5), 0.0, 0.1], atol=1e-7)
+    assert df[["step", "/events:TextLog:text"]].dropna()["step"].tolist() == [0, 100, 200]
+    # one chunk per entity and flush, not one per sample (`rerun rrd stats` would ask to optimize)
+    per_entity: dict[str, int] = {}
+    for chunk in reader.stream().to_chunks():
+        per_entity[chunk.entity_path] = per_entity.get(chunk.entity_path, 0) + 1
+    assert per_entity["/wrench/wrist/force"] <= 3 and per_entity["/peg"] <= 3, per_entity

@@ -2,12 +2,18 @@
 sim_time, and a default blueprint built from the topic table (``workbench.record.topics``): the
 3D scene (the ``spatial`` topics), cameras, wrench plots, the event log (the ``text_log``
 topics), and each ``plot`` a topic's kind declares, once the recording has that topic's messages
-(e.g. an experiment's own plot, sent as a new blueprint with the topic's first message)."""
+(e.g. an experiment's own plot, sent as a new blueprint with the topic's first message).
+
+A kind writes to a :class:`RerunLog`: scalars and transforms (the streams sampled every few
+steps) are gathered into columns and sent with ``send_columns``, one chunk per entity and flush,
+instead of one ``log`` call (and one chunk) per sample; everything else is logged as a row."""
 
 from __future__ import annotations
 
+import time
 from typing import Iterable
 
+import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
@@ -87,7 +93,67 @@ def blueprint(cameras: list[str], sensors: list[str], topics: Iterable[str] = ()
     return rrb.Blueprint(rrb.Horizontal(scene, right, column_shares=[3, 2]), collapse_panels=True)
 
 
+class RerunLog:
+    """The stream a topic kind's ``to_rerun`` writes one sample to, at the sample's time (``at``).
+
+    ``log`` sends a row at once (images, text logs, static parts); ``scalars`` and ``transform``
+    rows wait in per-entity columns until ``flush`` (the sink flushes every ``MAX_ROWS`` rows or
+    ``interval`` wall seconds, and on close)."""
+
+    MAX_ROWS = 4096
+
+    def __init__(self, rec: rr.RecordingStream, interval: float):
+        self.rec, self.interval = rec, interval
+        self.step, self.t_ns = 0, 0
+        self._timed = False  # the stream's clock is at (step, t_ns)
+        self._columns: dict[tuple[str, str], tuple[list[int], list[int], list]] = {}
+        self._rows, self._flushed = 0, time.monotonic()
+
+    def at(self, step: int, t_ns: int) -> None:
+        if (step, t_ns) != (self.step, self.t_ns):
+            self.step, self.t_ns, self._timed = step, t_ns, False
+
+    def log(self, path: str, *archetypes, static: bool = False) -> None:
+        if not static and not self._timed:
+            self.rec.set_time("step", sequence=self.step)
+            self.rec.set_time("sim_time", duration=self.t_ns * 1e-9)
+            self._timed = True
+        self.rec.log(path, *archetypes, static=static)
+
+    def scalars(self, path: str, values) -> None:
+        """One row of a Scalars entity (one value per series)."""
+        self._add(path, "scalars", np.asarray(values, np.float64).ravel())
+
+    def transform(self, path: str, translation, xyzw) -> None:
+        """One row of a Transform3D entity: translation and quaternion (x, y, z, w)."""
+        self._add(path, "transform", (*translation, *xyzw))
+
+    def _add(self, path: str, archetype: str, row) -> None:
+        steps, times, rows = self._columns.setdefault((path, archetype), ([], [], []))
+        steps.append(self.step)
+        times.append(self.t_ns)
+        rows.append(row)
+        self._rows += 1
+        if self._rows >= self.MAX_ROWS or time.monotonic() - self._flushed >= self.interval:
+            self.flush()
+
+    def flush(self) -> None:
+        for (path, archetype), (steps, times, rows) in self._columns.items():
+            if archetype == "scalars":
+                columns = rr.Scalars.columns(scalars=np.concatenate(rows)).partition([len(r) for r in rows])
+            else:
+                a = np.asarray(rows, np.float64)
+                columns = rr.Transform3D.columns(translation=a[:, :3], quaternion=a[:, 3:])
+            self.rec.send_columns(path, indexes=[rr.TimeColumn("step", sequence=steps),
+                                                 rr.TimeColumn("sim_time", duration=np.asarray(times) * 1e-9)],
+                                  columns=columns)
+        self._columns.clear()
+        self._rows, self._flushed = 0, time.monotonic()
+
+
 class RerunSink:
+    FLUSH_S, LIVE_FLUSH_S = 1.0, 0.1  # wall seconds a column waits at most (to the file / a live viewer)
+
     def __init__(self, path, recording_id: str, cameras: list[str], sensors: list[str], live: str = ""):
         """``live``: a Rerun gRPC URL (a viewer, or `workbench teleop`'s server) that gets the stream too."""
         self.path = str(path)
@@ -96,13 +162,13 @@ class RerunSink:
         sinks = [rr.FileSink(self.path)] + ([rr.GrpcSink(live)] if live else [])
         self.rec.set_sinks(*sinks, default_blueprint=blueprint(self.cameras, self.sensors))
         self.rec.log("/", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+        self.log = RerunLog(self.rec, self.LIVE_FLUSH_S if live else self.FLUSH_S)
         self._seen: dict[str, None] = {}  # topics in order of their first message
         self._plots: set[tuple[str, str]] = set()
         self._closed = False
 
     def write(self, topic: str, t_ns: int, step: int, payload) -> None:
-        self.rec.set_time("step", sequence=step)
-        self.rec.set_time("sim_time", duration=t_ns * 1e-9)
+        self.log.at(step, t_ns)
         kind = spec_for(topic).kind
         first = topic not in self._seen
         if first:
@@ -110,10 +176,11 @@ class RerunSink:
             if kind.plot and kind.plot not in self._plots:  # the blueprint gains the kind's plot
                 self._plots.add(kind.plot)
                 self.rec.send_blueprint(blueprint(self.cameras, self.sensors, self._seen))
-        kind.to_rerun(self.rec, topic, payload, first)
+        kind.to_rerun(self.log, topic, payload, first)
 
     def close(self) -> None:
         if not self._closed:
             self._closed = True
+            self.log.flush()
             self.rec.flush()
             self.rec.disconnect()

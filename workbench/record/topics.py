@@ -22,7 +22,7 @@ from contextvars import ContextVar
 from dataclasses import dataclass
 from functools import cache
 from importlib import metadata
-from typing import Iterable, Iterator
+from typing import TYPE_CHECKING, Iterable, Iterator
 
 import numpy as np
 import rerun as rr
@@ -39,6 +39,9 @@ from foxglove_schemas_protobuf.SceneEntity_pb2 import SceneEntity
 from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
 from foxglove_schemas_protobuf.TriangleListPrimitive_pb2 import TriangleListPrimitive
 from google.protobuf.timestamp_pb2 import Timestamp
+
+if TYPE_CHECKING:
+    from workbench.record.rerun_sink import RerunLog
 
 WORLD = "world"
 ENTRY_POINTS = "workbench.topics"  # entry points naming plug-in topic tables (tuples of TopicSpec)
@@ -90,16 +93,17 @@ class Kind:
     def rows(self, payload) -> dict[str, float]:
         return flatten(payload)
 
-    def to_rerun(self, rec: rr.RecordingStream, topic: str, payload, first: bool) -> None:
+    def to_rerun(self, rec: "RerunLog", topic: str, payload, first: bool) -> None:
         """Every numeric field as one series of a single plot entity (``first``: the topic's
-        first message in this recording, when static parts such as series names are logged)."""
+        first message in this recording, when static parts such as series names are logged).
+        ``rec``: the sink's :class:`workbench.record.rerun_sink.RerunLog`, at the sample's time."""
         rows = self.rows(payload)
         if not rows:
             return
         path = entity(topic)
         if first:
             rec.log(path, rr.SeriesLines(names=list(rows)), static=True)
-        rec.log(path, rr.Scalars(list(rows.values())))
+        rec.scalars(path, list(rows.values()))
 
 
 class TransformsKind(Kind):
@@ -130,7 +134,7 @@ class TransformsKind(Kind):
     def to_rerun(self, rec, topic, payload, first):
         # one entity per frame at /<frame>, so cameras' images (/camera/<name>/image) sit under them
         for frame, pos, q in payload:
-            rec.log(f"/{frame}", rr.Transform3D(translation=pos, quaternion=rr.Quaternion(xyzw=q)))
+            rec.transform(f"/{frame}", pos, q)
 
 
 class JointStatesKind(Kind):
@@ -157,7 +161,7 @@ class JointStatesKind(Kind):
             path = f"{topic}/{quantity}"
             if first:
                 rec.log(path, rr.SeriesLines(names=[j[0] for j in payload]), static=True)
-            rec.log(path, rr.Scalars([j[i] for j in payload]))
+            rec.scalars(path, [j[i] for j in payload])
 
 
 class JsonKind(Kind):
@@ -179,7 +183,7 @@ class WrenchKind(JsonKind):
         for part, fields in (("force", self.FIELDS[:3]), ("torque", self.FIELDS[3:])):
             if first:
                 rec.log(f"{topic}/{part}", rr.SeriesLines(names=list(fields)), static=True)
-            rec.log(f"{topic}/{part}", rr.Scalars([payload[k] for k in fields]))
+            rec.scalars(f"{topic}/{part}", [payload[k] for k in fields])
 
 
 class ImageKind(Kind):

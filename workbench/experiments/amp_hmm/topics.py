@@ -47,7 +47,7 @@ class AmpInstructionKind(JsonKind):
         # the motion sequence as a staircase: each value holds back to the previous instruction's end
         if first:
             rec.log(AMP_MOTION, rr.SeriesLines(names=["motion"], interpolation_mode="StepBefore"), static=True)
-        rec.log(AMP_MOTION, rr.Scalars([payload["motion"]]))
+        rec.scalars(AMP_MOTION, [payload["motion"]])
 
 
 TOPICS: tuple[TopicSpec, ...] = (

@@ -57,7 +57,7 @@ class SegmentKind(JsonKind):
         if first:
             rec.log(f"{entity(topic)}/index", rr.SeriesLines(names=["segment"], interpolation_mode="StepAfter"),
                     static=True)
-        rec.log(f"{entity(topic)}/index", rr.Scalars([payload["segment"] if payload["event"] == "open" else -1]))
+        rec.scalars(f"{entity(topic)}/index", [payload["segment"] if payload["event"] == "open" else -1])
 
 
 class StateKind(JsonKind):
@@ -82,7 +82,7 @@ class StateKind(JsonKind):
     def to_rerun(self, rec, topic, payload, first):
         for key, value in payload.items():
             if isinstance(value, list) and value:
-                rec.log(f"{entity(topic)}/{key}", rr.Scalars([float(v) for v in value]))
+                rec.scalars(f"{entity(topic)}/{key}", [float(v) for v in value])
 
 
 TOPICS: tuple[TopicSpec, ...] = (
