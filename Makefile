@@ -1,8 +1,10 @@
-# `make demo`: set up .venv; record the default experiment and write its report; then seed 000
-# end to end: AMP demonstrations of 13 parts, skill models, BLEU and the closed loop, report; then
-# seed 001: sleeve-cavity demonstrations by Algorithm 1, action learning (SEDS + coupled GMR),
-# execution by Algorithm 2 (Table I), report; the coil-cylinder demonstrations; and the insertion
-# study (compliant insertion under attitudes A-E with three stiffness modulations, Table II).
+# `make demo`: set up .venv; every experiment end to end at a reduced size (`workbench reproduce
+# size=quick`): the default pick-and-insert demonstrations and their report; seed 000 (AMP
+# demonstrations of parts 1, 4 and 5, skill models, BLEU, one closed-loop run, report); seed 001
+# (sleeve-cavity demonstrations by Algorithm 1, SEDS + coupled GMR actions, Table I; the
+# coil-cylinder demonstrations; the insertion study under attitudes A-E x three stiffness
+# modulations, Table II). Each experiment's sizes: its `protocols()` (README, "Reproduce").
+# `make reproduce`: the same at the papers' full protocols (`workbench reproduce size=full`).
 # `make test`: set up .venv (with test extras), check the layers' imports (lint-imports) and run every test
 # (one process: the slow end-to-end runs are made in the background while the unit tests run).
 # `make test-fast`: the unit tests only (pytest -m "not slow"), one pytest-xdist worker per core, each
@@ -12,7 +14,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test test-fast bench venv clean
+.PHONY: demo reproduce test test-fast bench venv clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -23,23 +25,10 @@ $(STAMP): pyproject.toml
 venv: $(STAMP)
 
 demo: $(STAMP)
-	$(BIN)/workbench record
-	$(BIN)/workbench report
-	$(BIN)/workbench record experiment=amp_hmm
-	$(BIN)/workbench learn experiment=amp_hmm
-	$(BIN)/workbench evaluate experiment=amp_hmm
-	$(BIN)/workbench report experiment=amp_hmm
-	$(BIN)/workbench record experiment=precision_align
-	$(BIN)/workbench learn experiment=precision_align
-	$(BIN)/workbench evaluate experiment=precision_align
-	$(BIN)/workbench report experiment=precision_align
-	$(BIN)/workbench record experiment=precision_coil
-	$(BIN)/workbench learn experiment=precision_coil
-	$(BIN)/workbench report experiment=precision_coil
-	$(BIN)/workbench record experiment=insertion_stiffness
-	$(BIN)/workbench learn experiment=insertion_stiffness
-	$(BIN)/workbench evaluate experiment=insertion_stiffness
-	$(BIN)/workbench report experiment=insertion_stiffness
+	$(BIN)/workbench reproduce size=quick
+
+reproduce: $(STAMP)
+	$(BIN)/workbench reproduce size=full
 
 test: $(STAMP)
 	$(BIN)/lint-imports

@@ -27,6 +27,8 @@ VERBS = {
     "recover": ("workbench.apps.recover", "file", "rebuild a valid .mcap/.rrd from a killed recording"),
     "teleop": ("workbench.apps.teleop", "teleop.replay",
                "demonstrate at the keyboard console (cell=precision|modular), live in Rerun; or replay keys"),
+    "reproduce": ("workbench.apps.reproduce", None,
+                  "every experiment end to end: size=quick (make demo) | full (make reproduce, the papers' protocols)"),
     "topics": (None, None, "print the topic table"),
     "experiments": (None, None, "list the installed experiments, their presets and verbs"),
 }

@@ -237,6 +237,17 @@ class ReportConfig:
 
 
 @dataclass
+class ReproduceConfig:
+    """`workbench reproduce`: every experiment's protocols end to end (``Experiment.protocols``)."""
+
+    size: str = "full"  # quick (`make demo`: every experiment at a reduced size) | full (the papers' protocols)
+    presets: list[str] = field(default_factory=list)  # the presets to run, in this order; [] = all
+    jobs: int = 0  # presets run at once (each its stages in order); 0 = the cores available
+    out_dir: str = "recordings"  # where the runs go: <out_dir>/<preset>/reproduce_<size>_<time>/
+    reports_dir: str = "reports"  # where the reports go: <reports_dir>/<name>/
+
+
+@dataclass
 class FileConfig:
     file: str = MISSING  # path of a .mcap or .rrd
     web: bool = False  # view: serve the web viewer instead of opening a window

@@ -11,15 +11,15 @@ the generic layers never import an experiment's code nor branch on its name.
 from __future__ import annotations
 
 import importlib
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
 from functools import cache
 from importlib import metadata, resources
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Callable, ClassVar, Iterable, Sequence
+from typing import TYPE_CHECKING, Any, Callable, ClassVar, Iterable, Mapping, Sequence
 
 from omegaconf import OmegaConf
 
-from workbench.config import Config, DemoConfig, FileConfig, ReportConfig, StageConfig, schema
+from workbench.config import Config, DemoConfig, FileConfig, ReportConfig, ReproduceConfig, StageConfig, schema
 from workbench.errors import ConfigError
 from workbench.record.rundir import RunDir
 
@@ -63,6 +63,38 @@ class Verb:
     help: str
     overrides: tuple[str, ...] = ()  # put before the user's overrides
     positional: str | None = None  # the key a first argument without ``=`` sets
+
+
+@dataclass(frozen=True)
+class Protocol:
+    """How `workbench reproduce` runs one preset: its stages in order and each stage's overrides at
+    each size: ``quick`` (`make demo`: reduced, quick) and ``full`` (the paper's protocol; mostly
+    the preset's own defaults). ``name``: the preset's ``name`` (its reports' folder), if not the preset's."""
+
+    preset: str
+    stages: tuple[str, ...] = ("record", "learn", "evaluate", "report")
+    quick: Mapping[str, tuple[str, ...]] = field(default_factory=dict)  # stage -> its overrides
+    full: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
+    name: str = ""
+
+    def __post_init__(self):
+        for size in (self.quick, self.full):
+            for stage in size:
+                if stage not in self.stages:
+                    raise ConfigError(f"{self.preset}.{stage}", f"not a stage of the protocol {self.stages}")
+        if not self.name:
+            object.__setattr__(self, "name", self.preset)
+
+    def commands(self, size: str, run_dir: Path, reports_dir: Path) -> list[tuple[str, list[str]]]:
+        """(stage, `workbench` arguments) of each stage at ``size``, recording into ``run_dir``."""
+        overrides = self.quick if size == "quick" else self.full
+        out = []
+        for stage in self.stages:
+            head = [f"experiment={self.preset}", f"hydra.run.dir={run_dir}"] if stage == "record" else [f"run={run_dir}"]
+            if stage == "report":
+                head.append(f"out_dir={reports_dir}")
+            out.append((stage, [stage, *head, *overrides.get(stage, ())]))
+        return out
 
 
 class Experiment:
@@ -115,6 +147,10 @@ class Experiment:
 
     def report_files(self, run_dirs: Sequence[Path], out_dir: Path) -> None:
         """Files written beside the report (e.g. a CSV of every run)."""
+
+    def protocols(self) -> Sequence[Protocol]:
+        """Its presets as `workbench reproduce` runs them (`make demo`, `make reproduce`)."""
+        return ()
 
     def teleop(self) -> TeleopKit | None:
         """The teleoperation console's parts, or None when a person cannot demonstrate it."""
@@ -242,6 +278,7 @@ def register_configs() -> None:
     cs.store(name="report_schema", node=ReportConfig)
     cs.store(name="stage_schema", node=stage_schema())
     cs.store(name="file_schema", node=FileConfig)
+    cs.store(name="reproduce_schema", node=ReproduceConfig)
     for exp in experiments().values():
         for preset, path in exp.presets().items():
             cs.store(group="experiment", name=preset, node=OmegaConf.load(path), package="_global_")

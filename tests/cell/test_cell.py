@@ -316,7 +316,7 @@ def test_a_ring_with_a_bottom_chamfer_goes_down_over_a_shaft(config):
             p.resetBasePositionAndOrientation(ring.body, (x + offset, y, shaft.top + 0.2), (0, 0, 0, 1),
                                               physicsClientId=c.client)
             p.resetBaseVelocity(ring.body, (0, 0, 0), (0, 0, 0), physicsClientId=c.client)
-            for _ in range(1500):  # pushed down gently from above
+            for _ in range(300):  # pushed down gently from above: down within 100 steps, then it stays
                 p.applyExternalForce(ring.body, -1, (0, 0, -300.0), ring.pose()[0], p.WORLD_FRAME,
                                      physicsClientId=c.client)
                 c.step()

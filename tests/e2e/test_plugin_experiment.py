@@ -23,7 +23,7 @@ PACKAGE = {
     "experiment.py": '''
         from dataclasses import dataclass
 
-        from workbench.experiment import Experiment
+        from workbench.experiment import Experiment, Protocol
         from workbench.report.document import Heading, Table
 
         from toy_exp.topics import TOPICS
@@ -72,6 +72,9 @@ PACKAGE = {
 
             def report_sections(self):
                 return (jog_section,)
+
+            def protocols(self):
+                return (Protocol("toy", stages=("record", "report"), quick={"record": ("demos=1",)}),)
     ''',
     "topics.py": '''
         from workbench.record.topics import JsonKind, TopicSpec
@@ -142,3 +145,11 @@ def test_a_new_experiment_records_and_reports_without_touching_the_workbench(tmp
     workbench("report", "experiment=toy", cwd=work, env=env)
     md = (work / "reports" / "toy" / "index.md").read_text()
     assert "## Toy jogs" in md and "| demo_001 | 4 |" in md
+
+    # `workbench reproduce` runs its protocol: record and report, at the quick size (one demo)
+    out = workbench("reproduce", "size=quick", "presets=[toy]", cwd=work, env=env)
+    (quick,) = (work / "recordings" / "toy").glob("reproduce_quick_*")
+    assert len(json.loads((quick / "run.json").read_text())["demos"]) == 1
+    assert (quick / "record.log").is_file() and (quick / "report.log").is_file()
+    assert "| toy | record |" in out and "| toy | report |" in out and "ok" in out, out
+    assert str(Path("reports") / "toy" / "index.html") in out

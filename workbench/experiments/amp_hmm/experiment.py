@@ -3,7 +3,7 @@ against GMR/LWR, BLEU (also leaving one part out), the closed loop and their rep
 
 from __future__ import annotations
 
-from workbench.experiment import Experiment, TeleopKit, Verb
+from workbench.experiment import Experiment, Protocol, TeleopKit, Verb
 from workbench.experiments.amp_hmm.config import (
     AmpCellFields,
     AmpDemoConfig,
@@ -25,6 +25,12 @@ class AmpHmm(Experiment):
     def verbs(self):
         return {"run-script": Verb("workbench.apps.record", "execute an AMP script file on a cell and record it "
                                    "(e.g. cell=modular)", ("demo=amp", "demos=1", "name=run_script"), "demo.script")}
+
+    def protocols(self):
+        # quick: parts 1, 4, 5 demonstrate all five skills (grasp, handover, alignment, insert1;
+        # insert2 twice); one closed-loop seed. full: the 13 parts, 10 closed-loop seeds (the defaults)
+        return (Protocol("amp_hmm", quick={"record": ("demos=3", "amp.order=[part01,part04,part05]"),
+                                           "evaluate": ("evaluate.closed_loop_seeds=1",)}),)
 
     def topics(self):
         from workbench.experiments.amp_hmm.topics import TOPICS  # deferred: rerun, for the recorders

@@ -3,7 +3,7 @@ pick-and-insert on the gantry cell, its `demo` keys and one report section."""
 
 from __future__ import annotations
 
-from workbench.experiment import Experiment
+from workbench.experiment import Experiment, Protocol
 from workbench.experiments.pick_insert.config import PickInsertConfig
 from workbench.experiments.pick_insert.teacher import PickAndInsert
 
@@ -17,6 +17,9 @@ class PickInsert(Experiment):
 
     def teacher(self, cfg, demo: int):
         return cfg.cell, lambda cell, rng, stem: PickAndInsert(cell, cfg.demo, rng)
+
+    def protocols(self):
+        return (Protocol("pick_insert", stages=("record", "report")),)  # the default run is quick already
 
     def report_sections(self):
         from workbench.experiments.pick_insert.report import insertion_section  # deferred: matplotlib

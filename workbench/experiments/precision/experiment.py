@@ -4,7 +4,7 @@ demonstrations on the precision cell, action instances (SEDS + coupled GMR), Alg
 
 from __future__ import annotations
 
-from workbench.experiment import Experiment, TeleopKit
+from workbench.experiment import Experiment, Protocol, TeleopKit
 from workbench.experiments.precision.config import (
     PrecisionDemoConfig,
     PrecisionEvaluateConfig,
@@ -21,6 +21,17 @@ class Precision(Experiment):
               "evaluate": (PrecisionEvaluateConfig,), "precision": (PrecisionDemoConfig,)}
     workflow_module = "workbench.experiments.precision.workflow"
     conf_presets = ("precision_align", "precision_coil", "insertion_stiffness")
+
+    def protocols(self):
+        # full: the presets' defaults (14 sleeve-cavity demos, 3 executions; 4 coil demos; 10
+        # insertion demos, attitudes A-E x 3 methods); quick: fewer demos and executions
+        return (
+            Protocol("precision_align", quick={"record": ("demos=3", "precision.full_demos=1"),
+                                               "evaluate": ("evaluate.executions=1",)}),
+            Protocol("precision_coil", stages=("record", "learn", "report"),
+                     quick={"record": ("demos=2", "precision.full_demos=2")}),
+            Protocol("insertion_stiffness", quick={"record": ("demos=3", "precision.full_demos=3")}),
+        )
 
     def topics(self):
         from workbench.experiments.precision.topics import TOPICS  # deferred: rerun, for the recorders

@@ -1,0 +1,50 @@
+"""`workbench reproduce`: the protocols' commands, and a failed stage that skips the rest of its
+chain (real `workbench` commands; a config error fails in a second or two)."""
+
+from __future__ import annotations
+
+import threading
+from pathlib import Path
+
+import pytest
+
+from workbench.apps.reproduce import Chain, launcher, plan, run_chain, select, table
+from workbench.errors import ConfigError
+from workbench.experiment import Protocol
+
+
+def test_commands_at_each_size():
+    protocol = Protocol("amp_hmm", quick={"record": ("demos=3",), "evaluate": ("evaluate.closed_loop_seeds=1",)})
+    run, reports = Path("rec/amp_hmm/x"), Path("reports")
+    quick = dict(protocol.commands("quick", run, reports))
+    assert quick == {
+        "record": ["record", "experiment=amp_hmm", f"hydra.run.dir={run}", "demos=3"],
+        "learn": ["learn", f"run={run}"],
+        "evaluate": ["evaluate", f"run={run}", "evaluate.closed_loop_seeds=1"],
+        "report": ["report", f"run={run}", f"out_dir={reports}"],
+    }
+    assert dict(protocol.commands("full", run, reports))["record"] == ["record", "experiment=amp_hmm",
+                                                                       f"hydra.run.dir={run}"]
+
+
+def test_a_protocol_names_only_its_own_stages():
+    with pytest.raises(ConfigError, match="toy.evaluate"):
+        Protocol("toy", stages=("record", "report"), quick={"evaluate": ("evaluate.executions=1",)})
+
+
+def test_every_preset_has_a_protocol_and_unknown_ones_are_refused():
+    presets = [p.preset for p in select([])]
+    assert set(presets) == {"pick_insert", "amp_hmm", "precision_align", "precision_coil", "insertion_stiffness"}
+    with pytest.raises(ConfigError, match="presets: no protocol for nowhere"):
+        select(["nowhere"])
+
+
+def test_a_failed_stage_skips_the_rest_of_its_chain(tmp_path):
+    (chain,) = plan([Protocol("pick_insert", stages=("record", "report"), quick={"record": ("demos=-1",)})],
+                    "quick", tmp_path / "rec", tmp_path / "reports", "now")
+    assert isinstance(chain, Chain) and chain.run_dir == tmp_path / "rec" / "pick_insert" / "reproduce_quick_now"
+    run_chain(chain, launcher(), threading.Lock())
+    record, report = chain.stages
+    assert record.status.startswith("failed") and report.status == "skipped"
+    assert "demos" in record.log.read_text()  # the record's own error, in its log
+    assert "| pick_insert | report | 0.0 | skipped |" in table([chain], 1.0)

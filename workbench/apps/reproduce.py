@@ -1,0 +1,139 @@
+"""`workbench reproduce [size=quick|full] [presets=[...]] [jobs=N]`: every experiment end to end.
+
+Each experiment's protocols (``Experiment.protocols``) name a preset, its stages (record, learn,
+evaluate, report) and each stage's overrides at the two sizes: ``quick`` (`make demo`: every
+experiment at a reduced size) and ``full`` (`make reproduce`: the papers' protocols). A preset's
+stages run one after another as the `workbench` commands a user would type (shown, with their
+logs in the run folder); ``jobs`` presets run at once. Prints each stage's wall time as it ends,
+then a table of them and where the reports are."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import threading
+import time
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
+from datetime import datetime
+from pathlib import Path
+
+import hydra
+
+from workbench.apps import CONF_DIR
+from workbench.errors import ConfigError
+from workbench.experiment import Protocol, experiments, register_configs
+
+register_configs()
+SIZES = ("quick", "full")
+
+
+def cores() -> int:
+    """The cores this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
+
+
+@dataclass
+class Stage:
+    preset: str
+    stage: str
+    command: list[str]
+    log: Path
+    seconds: float = 0.0
+    status: str = "pending"  # pending | ok | failed (exit code) | skipped
+
+
+@dataclass
+class Chain:
+    """One preset's stages, run in order; a failed stage skips the rest."""
+
+    protocol: Protocol
+    run_dir: Path
+    stages: list[Stage] = field(default_factory=list)
+
+
+def plan(protocols: list[Protocol], size: str, out_dir: Path, reports_dir: Path, stamp: str) -> list[Chain]:
+    chains = []
+    for protocol in protocols:
+        run_dir = out_dir / protocol.preset / f"reproduce_{size}_{stamp}"
+        chain = Chain(protocol, run_dir)
+        for stage, args in protocol.commands(size, run_dir, reports_dir):
+            chain.stages.append(Stage(protocol.preset, stage, ["workbench", *args], run_dir / f"{stage}.log"))
+        chains.append(chain)
+    return chains
+
+
+def launcher() -> list[str]:
+    """How to start `workbench`: the console script beside this Python, else its module."""
+    script = Path(sys.executable).with_name("workbench")
+    return [str(script)] if script.exists() else [sys.executable, "-m", "workbench.cli"]
+
+
+def run_chain(chain: Chain, workbench: list[str], lock: threading.Lock) -> None:
+    chain.run_dir.mkdir(parents=True, exist_ok=True)
+    for i, stage in enumerate(chain.stages):
+        t0 = time.perf_counter()
+        with open(stage.log, "w") as log:
+            code = subprocess.call([*workbench, *stage.command[1:]], stdout=log, stderr=subprocess.STDOUT)
+        stage.seconds = time.perf_counter() - t0
+        stage.status = "ok" if code == 0 else f"failed ({code})"
+        with lock:
+            print(f"[{stage.seconds:7.1f} s] {stage.preset} {stage.stage}: {stage.status}"
+                  + ("" if code == 0 else f"; see {stage.log}"), flush=True)
+        if code != 0:
+            for rest in chain.stages[i + 1:]:
+                rest.status = "skipped"
+            return
+
+
+def table(chains: list[Chain], wall: float) -> str:
+    lines = ["| preset | stage | wall s | status |", "|---|---|---|---|"]
+    for chain in chains:
+        for s in chain.stages:
+            lines.append(f"| {s.preset} | {s.stage} | {s.seconds:.1f} | {s.status} |")
+    lines.append(f"| (all) | | {wall:.1f} | |")
+    return "\n".join(lines)
+
+
+def select(presets: list[str]) -> list[Protocol]:
+    every = {p.preset: p for exp in experiments().values() for p in exp.protocols()}
+    unknown = [p for p in presets if p not in every]
+    if unknown:
+        raise ConfigError("presets", f"no protocol for {', '.join(unknown)}; expected some of: {', '.join(every)}")
+    return [every[p] for p in presets] if presets else list(every.values())
+
+
+@hydra.main(config_path=CONF_DIR, config_name="reproduce", version_base="1.3")
+def main(cfg) -> None:
+    if cfg.size not in SIZES:
+        raise ConfigError("size", f"got {cfg.size!r}, expected one of: {', '.join(SIZES)}")
+    if cfg.jobs < 0:
+        raise ConfigError("jobs", f"got {cfg.jobs}, expected >= 0 (0 = the cores available)")
+    jobs = cfg.jobs or cores()
+    chains = plan(select(list(cfg.presets)), cfg.size, Path(cfg.out_dir), Path(cfg.reports_dir),
+                  datetime.now().strftime("%Y-%m-%d_%H-%M-%S"))
+    print(f"reproduce, size {cfg.size}: {len(chains)} presets, {jobs} at once")
+    for chain in chains:
+        for stage in chain.stages:
+            print(f"  {' '.join(stage.command)}")
+    lock, t0 = threading.Lock(), time.perf_counter()
+    with ThreadPoolExecutor(max_workers=jobs) as pool:
+        for future in [pool.submit(run_chain, chain, launcher(), lock) for chain in chains]:
+            future.result()
+    wall = time.perf_counter() - t0
+    print(f"\n{table(chains, wall)}\n")
+    print("reports:")
+    for chain in chains:
+        report = next((s for s in chain.stages if s.stage == "report"), None)
+        if report is not None and report.status == "ok":
+            print(f"  {Path(cfg.reports_dir) / chain.protocol.name / 'index.html'}")
+    if any(s.status != "ok" for chain in chains for s in chain.stages):
+        raise SystemExit(1)
+
+
+if __name__ == "__main__":
+    main()
