@@ -30,7 +30,7 @@ class AmpHmm(Experiment):
         # quick: parts 1, 4, 5 demonstrate all five skills (grasp, handover, alignment, insert1;
         # insert2 twice); one closed-loop seed. full: the 13 parts, 10 closed-loop seeds (the defaults)
         return (Protocol("amp_hmm", quick={"record": ("demos=3", "amp.order=[part01,part04,part05]"),
-                                           "evaluate": ("evaluate.closed_loop_seeds=1",)}),)
+                                           "evaluate": ("evaluate.closed_loop_seeds=1",), "report": ("keyframes=2",)}),)
 
     def topics(self):
         from workbench.experiments.amp_hmm.topics import TOPICS  # deferred: rerun, for the recorders
@@ -38,7 +38,9 @@ class AmpHmm(Experiment):
         return TOPICS
 
     def teacher(self, cfg, demo: int):
-        return self.workflow().AmpDemo.teacher(cfg, demo)
+        from workbench.experiments.amp_hmm.demo import AmpDemo  # deferred: the simulator, not the learners (~3 s)
+
+        return AmpDemo.teacher(cfg, demo)
 
     def learn(self, run_dir, job):
         return self.workflow().learn_run(run_dir, job)

@@ -19,7 +19,7 @@ class PickInsert(Experiment):
         return cfg.cell, lambda cell, rng, stem: PickAndInsert(cell, cfg.demo, rng)
 
     def protocols(self):
-        return (Protocol("pick_insert", stages=("record", "report")),)  # the default run is quick already
+        return (Protocol("pick_insert", stages=("record", "report"), quick={"record": ("demos=2",)}),)
 
     def report_sections(self):
         from workbench.experiments.pick_insert.report import insertion_section  # deferred: matplotlib

@@ -24,13 +24,15 @@ class Precision(Experiment):
 
     def protocols(self):
         # full: the presets' defaults (14 sleeve-cavity demos, 3 executions; 4 coil demos; 10
-        # insertion demos, attitudes A-E x 3 methods); quick: fewer demos and executions
+        # insertion demos, attitudes A-E x 3 methods); quick: 2 demos each, 1 execution, attitude B
         return (
-            Protocol("precision_align", quick={"record": ("demos=3", "precision.full_demos=1"),
-                                               "evaluate": ("evaluate.executions=1",)}),
+            Protocol("precision_align", quick={"record": ("demos=2", "precision.full_demos=1"),
+                                               "evaluate": ("evaluate.executions=1",), "report": ("keyframes=2",)}),
             Protocol("precision_coil", stages=("record", "learn", "report"),
-                     quick={"record": ("demos=2", "precision.full_demos=2")}),
-            Protocol("insertion_stiffness", quick={"record": ("demos=3", "precision.full_demos=3")}),
+                     quick={"record": ("demos=2", "precision.full_demos=2"), "report": ("keyframes=2",)}),
+            Protocol("insertion_stiffness", quick={"record": ("demos=2", "precision.full_demos=2"),
+                                                   "evaluate": ("evaluate.attitudes=[B]",),
+                                                   "report": ("keyframes=2",)}),
         )
 
     def topics(self):
@@ -41,7 +43,9 @@ class Precision(Experiment):
     def teacher(self, cfg, demo: int):
         if cfg.demo.skill:
             return self.workflow().executor_teacher(cfg)
-        return cfg.cell, lambda cell, rng, stem: self.workflow().PrecisionTeacher(cell, cfg, rng, demo)
+        from workbench.experiments.precision.teacher import PrecisionTeacher  # deferred: not the learners (~5 s)
+
+        return cfg.cell, lambda cell, rng, stem: PrecisionTeacher(cell, cfg, rng, demo)
 
     def learn(self, run_dir, job):
         return self.workflow().learn_skill(run_dir, job)
