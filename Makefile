@@ -5,8 +5,8 @@
 # coil-cylinder demonstrations; the insertion study under attitudes A-E x three stiffness
 # modulations, Table II). Each experiment's sizes: its `protocols()` (README, "Reproduce").
 # `make reproduce`: the same at the papers' full protocols (`workbench reproduce size=full`).
-# `make test`: set up .venv (with test extras), check the layers' imports (lint-imports) and run every test
-# (one process: the slow end-to-end runs are made in the background while the unit tests run).
+# `make test`: set up .venv (with test extras), check the layers' imports (lint-imports) and run every test,
+# one pytest-xdist worker per core, each file's tests in one worker (the files with slow runs first).
 # `make test-fast`: the unit tests only (pytest -m "not slow"), one pytest-xdist worker per core, each
 # file's tests in one worker (its module fixtures made once).
 PYTHON ?= python3
@@ -32,7 +32,7 @@ reproduce: $(STAMP)
 
 test: $(STAMP)
 	$(BIN)/lint-imports
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n auto --dist loadfile --no-loadscope-reorder
 
 test-fast: $(STAMP)
 	$(BIN)/lint-imports
