@@ -24,9 +24,10 @@ class Precision(Experiment):
 
     def protocols(self):
         # full: the presets' defaults (14 sleeve-cavity demos, 3 executions; 4 coil demos; 10
-        # insertion demos, attitudes A-E x 3 methods); quick: 2 demos each, 1 execution, attitude B
+        # insertion demos, attitudes A-E x 3 methods); quick: 2 demos each (sleeve-cavity: the pose
+        # alignment only, Table I's stage), 1 execution, attitude B
         return (
-            Protocol("precision_align", quick={"record": ("demos=2", "precision.full_demos=1"),
+            Protocol("precision_align", quick={"record": ("demos=2", "precision.full_demos=0"),
                                                "evaluate": ("evaluate.executions=1",), "report": ("keyframes=2",)}),
             Protocol("precision_coil", stages=("record", "learn", "report"),
                      quick={"record": ("demos=2", "precision.full_demos=2"), "report": ("keyframes=2",)}),
