@@ -76,6 +76,7 @@ class Protocol:
     quick: Mapping[str, tuple[str, ...]] = field(default_factory=dict)  # stage -> its overrides
     full: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
     name: str = ""
+    cost: float = 1.0  # its wall time relative to the others' (measured): the costliest start first
 
     def __post_init__(self):
         for size in (self.quick, self.full):

@@ -4,7 +4,7 @@ Each experiment's protocols (``Experiment.protocols``) name a preset, its stages
 evaluate, report) and each stage's overrides at the two sizes: ``quick`` (`make demo`: every
 experiment at a reduced size) and ``full`` (`make reproduce`: the papers' protocols). A preset's
 stages run one after another as the `workbench` commands a user would type (shown, with their
-logs in the run folder); ``jobs`` presets run at once. Prints each stage's wall time as it ends,
+logs in the run folder); ``jobs`` presets run at once, the costliest (``Protocol.cost``) first. Prints each stage's wall time as it ends,
 then a table of them and where the reports are."""
 
 from __future__ import annotations
@@ -121,8 +121,9 @@ def main(cfg) -> None:
         for stage in chain.stages:
             print(f"  {' '.join(stage.command)}")
     lock, t0 = threading.Lock(), time.perf_counter()
-    with ThreadPoolExecutor(max_workers=jobs) as pool:
-        for future in [pool.submit(run_chain, chain, launcher(), lock) for chain in chains]:
+    with ThreadPoolExecutor(max_workers=jobs) as pool:  # the costliest first: the last to end ends sooner
+        by_cost = sorted(chains, key=lambda c: -c.protocol.cost)
+        for future in [pool.submit(run_chain, chain, launcher(), lock) for chain in by_cost]:
             future.result()
     wall = time.perf_counter() - t0
     print(f"\n{table(chains, wall)}\n")

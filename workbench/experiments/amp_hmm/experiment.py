@@ -30,7 +30,8 @@ class AmpHmm(Experiment):
         # quick: parts 1, 4, 5 demonstrate all five skills (grasp, handover, alignment, insert1;
         # insert2 twice); one closed-loop seed. full: the 13 parts, 10 closed-loop seeds (the defaults)
         return (Protocol("amp_hmm", quick={"record": ("demos=3", "amp.order=[part01,part04,part05]"),
-                                           "evaluate": ("evaluate.closed_loop_seeds=1",), "report": ("keyframes=2",)}),)
+                                           "evaluate": ("evaluate.closed_loop_seeds=1",), "report": ("keyframes=2",)},
+                         cost=4.0),)  # quick: ~240 s
 
     def topics(self):
         from workbench.experiments.amp_hmm.topics import TOPICS  # deferred: rerun, for the recorders

@@ -28,12 +28,15 @@ class Precision(Experiment):
         # alignment only, Table I's stage), 1 execution, attitude B
         return (
             Protocol("precision_align", quick={"record": ("demos=2", "precision.full_demos=0"),
-                                               "evaluate": ("evaluate.executions=1",), "report": ("keyframes=2",)}),
+                                               "evaluate": ("evaluate.executions=1",), "report": ("keyframes=2",)},
+                     cost=2.0),  # quick: ~100 s (as pick_insert's ~65 s: cost 1)
             Protocol("precision_coil", stages=("record", "learn", "report"),
-                     quick={"record": ("demos=2", "precision.full_demos=2"), "report": ("keyframes=2",)}),
+                     quick={"record": ("demos=2", "precision.full_demos=2"), "report": ("keyframes=2",)},
+                     cost=2.0),  # ~125 s
             Protocol("insertion_stiffness", quick={"record": ("demos=2", "precision.full_demos=2"),
                                                    "evaluate": ("evaluate.attitudes=[B]",),
-                                                   "report": ("keyframes=2",)}),
+                                                   "report": ("keyframes=2",)},
+                     cost=4.0),  # ~240 s: 3 compliant insertions of ~48 s
         )
 
     def topics(self):
