@@ -41,7 +41,7 @@ def cores() -> int:
 class Stage:
     preset: str
     stage: str
-    command: list[str]
+    args: list[str]  # of `workbench`
     log: Path
     seconds: float = 0.0
     status: str = "pending"  # pending | ok | failed (exit code) | skipped
@@ -62,7 +62,7 @@ def plan(protocols: list[Protocol], size: str, out_dir: Path, reports_dir: Path,
         run_dir = out_dir / protocol.preset / f"reproduce_{size}_{stamp}"
         chain = Chain(protocol, run_dir)
         for stage, args in protocol.commands(size, run_dir, reports_dir):
-            chain.stages.append(Stage(protocol.preset, stage, ["workbench", *args], run_dir / f"{stage}.log"))
+            chain.stages.append(Stage(protocol.preset, stage, args, run_dir / f"{stage}.log"))
         chains.append(chain)
     return chains
 
@@ -78,7 +78,7 @@ def run_chain(chain: Chain, workbench: list[str], lock: threading.Lock) -> None:
     for i, stage in enumerate(chain.stages):
         t0 = time.perf_counter()
         with open(stage.log, "w") as log:
-            code = subprocess.call([*workbench, *stage.command[1:]], stdout=log, stderr=subprocess.STDOUT)
+            code = subprocess.call([*workbench, *stage.args], stdout=log, stderr=subprocess.STDOUT)
         stage.seconds = time.perf_counter() - t0
         stage.status = "ok" if code == 0 else f"failed ({code})"
         with lock:
@@ -119,7 +119,7 @@ def main(cfg) -> None:
     print(f"reproduce, size {cfg.size}: {len(chains)} presets, {jobs} at once")
     for chain in chains:
         for stage in chain.stages:
-            print(f"  {' '.join(stage.command)}")
+            print(f"  workbench {' '.join(stage.args)}")
     lock, t0 = threading.Lock(), time.perf_counter()
     with ThreadPoolExecutor(max_workers=jobs) as pool:  # the costliest first: the last to end ends sooner
         by_cost = sorted(chains, key=lambda c: -c.protocol.cost)
