@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import pty
@@ -185,18 +186,21 @@ def test_live_view_serves_the_web_viewer_and_streams_each_demonstration(tmp_path
     with urllib.request.urlopen(view.page.replace("localhost", "127.0.0.1"), timeout=10) as page:
         assert page.status == 200 and b"<html" in page.read().lower()
     saved = tmp_path / "live.rrd"  # a viewer that saves what it is sent: the Rerun CLI's --save
+    # `rerun` is a Python wrapper around the viewer binary, which gets no signal sent to the wrapper
+    # alone: the viewer runs in a process group of its own and the signals go to the group
     viewer = subprocess.Popen([str(VENV_BIN / "rerun"), "--port", str(_free_port()), "--save", str(saved), view.url],
-                              stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+                              stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, start_new_session=True)
     try:
         with TeleopSession(cfg, tmp_path / "run", teleop_kit(cfg), live=view.url) as session:
             for key in ["n", "5", "6", "down", "down", "left", "enter", "q"]:
                 session.put(key)
             session.run()
         _wait_until_still(saved)
-        viewer.send_signal(signal.SIGINT)  # the viewer saves its file and exits
-        _, err = viewer.communicate(timeout=180)  # a guard against a hung viewer: on a loaded machine it took > 60 s
+        os.killpg(viewer.pid, signal.SIGINT)  # the viewer saves its file and exits
+        _, err = viewer.communicate(timeout=60)
     finally:
-        viewer.kill()
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(viewer.pid, signal.SIGKILL)
         view.close()
     assert saved.is_file(), err.decode()[-1500:]
     reader = rr.chunk.RrdReader(saved)
