@@ -69,6 +69,12 @@ class GripperConfig:
 
 
 @dataclass
+class WristConfig:  # a passive compliant wrist (workbench.cell.wrist)
+    stiffness: float = 2.0e4  # mN·mm/rad about each of its two axes (0.5° takes 175 mN·mm: ~60 mN at 3 mm)
+    damping_ratio: float = 1.0  # relative to critical
+
+
+@dataclass
 class ManipulatorConfig:
     base: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])  # mm, world position
     # deg, roll-pitch-yaw of the base: the chain hangs down its -z ([0, 0, 0], a gantry); [180, 0, 0]
@@ -77,6 +83,7 @@ class ManipulatorConfig:
     axes: dict[str, AxisConfig] = field(default_factory=dict)  # in chain order
     ft_sensor: Optional[FTSensorConfig] = None
     gripper: Optional[GripperConfig] = None
+    wrist: Optional[WristConfig] = None  # a passive compliant wrist between the last axis and the palm
 
 
 @dataclass

@@ -11,6 +11,24 @@ defaults:
   - override /demo: precision
 
 name: insertion_stiffness
+cell:  # contact that jams as the paper's: rigid parts in rigid chains (README, "Contact that jams")
+  manipulators:
+    m1:  # stages far stiffer than the controller's Λ = 10 mN/µm: 200 mN/µm deflects 1 µm (the axes'
+      #  resolution) under Table II's largest forces; the z carriage heavy enough for that spring at dt 1 ms
+      axes:
+        x: {stiffness: 2.0e5}
+        y: {stiffness: 2.0e5}
+        z: {stiffness: 2.0e5, mass: 0.5}
+    m3:
+      axes:
+        z: {stiffness: 2.0e5}
+        rx: {stiffness: 5.0e6}  # mN·mm/rad: 200 mN at the cavity's 1.5 mm lever turns it 0.003°
+        ry: {stiffness: 5.0e6}
+  parts:
+    sleeve: {hold: rigid, segments: 60}  # 60 faces: the polygon's corners 1.9 µm out, <= 1/4 of the 10 µm fit
+    cavity: {hold: rigid}
+  fixtures:
+    holder: {parts: [], clamped: false}  # the cavity is part of manipulator 3's chain
 demos: 10
 record:
   rates: {state: 50.0, wrench: 250.0}

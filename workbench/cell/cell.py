@@ -7,11 +7,13 @@ import math
 import numpy as np
 import pybullet as p
 from omegaconf import OmegaConf
+from scipy.spatial.transform import Rotation
 
 from workbench.cell.camera import Camera, Light, load_egl
 from workbench.cell.fixture import Fixture
 from workbench.cell.geometry import BodySpec, Shape, create_body
-from workbench.cell.manipulator import Manipulator
+from workbench.cell.kinematics import Kinematics
+from workbench.cell.manipulator import Manipulator, Tool
 from workbench.cell.parts import build_part
 from workbench.errors import ConfigError
 
@@ -69,6 +71,50 @@ class Part:
         return self.pose()[0][2] - self.spec.extra["bottom_offset"] + self.spec.extra["height"]
 
 
+class RigidPart(Part):
+    """A part held rigidly (``hold: rigid``): a fixed link of its manipulator's chain, moving with it."""
+
+    def __init__(self, client: int, spec: BodySpec, cfg, manipulator: Manipulator):
+        self.client, self.spec, self.cfg, self.name = client, spec, cfg, spec.name
+        self.body, self.link = manipulator.body, manipulator.tool_links[spec.name]
+
+    def place(self, xy, yaw_deg: float) -> None:
+        raise ValueError(f"part {self.name} is held rigidly (hold: rigid): it moves with its manipulator only")
+
+    def pose(self) -> tuple[tuple, tuple]:
+        return tuple(p.getLinkState(self.body, self.link, computeForwardKinematics=1, physicsClientId=self.client)[4:6])
+
+
+def rigid_tools(cell, specs: dict) -> dict[str, list[Tool]]:
+    """Per manipulator, the parts it holds rigidly (``hold: rigid``) as fixed links of its chain: one
+    held_by its gripper hangs from its palm as a gripped part is placed (top 0.05 mm under the palm),
+    one on its palm (support) rests on the palm's top face; both at their ``position`` and ``yaw``,
+    with the manipulator at home."""
+    tools: dict[str, list[Tool]] = {name: [] for name in cell.manipulators}
+    for name, (spec, cfg) in specs.items():
+        key = f"cell.parts.{name}.hold"
+        if cfg.hold == "grip":
+            continue
+        if cfg.hold != "rigid":
+            raise ConfigError(key, f"got {cfg.hold!r}, expected grip or rigid")
+        owner = cfg.held_by or cfg.support.split("/")[0]
+        m = cell.manipulators.get(owner)
+        if m is None or (not cfg.held_by and cfg.support != f"{owner}/palm") or (cfg.held_by and m.gripper is None):
+            raise ConfigError(key, "rigid, expected the part held_by a manipulator with a gripper or on a "
+                              "manipulator's palm (support: <manipulator>/palm)")
+        rot = Kinematics(m).forward([a.home for a in m.axes.values()])[1]  # the palm's, at home
+        plate = m.gripper.palm_size if m.gripper is not None else m.ft_sensor.flange_size
+        if cfg.held_by:
+            z = -(plate[2] / 2 + 0.05 + spec.extra["height"])
+        else:
+            z = float(np.abs(rot[2]) @ np.asarray(plate)) / 2
+        offset = rot.T @ np.array([cfg.position[0], cfg.position[1], z + spec.extra["bottom_offset"]])
+        turn = rot.T @ np.array(p.getMatrixFromQuaternion(p.getQuaternionFromEuler((0, 0, math.radians(cfg.yaw))))).reshape(3, 3)
+        tools[owner].append(Tool(spec, f"{owner}/palm", tuple(offset.tolist()),
+                                 tuple(Rotation.from_matrix(turn).as_quat().tolist()), cfg.inertia_scale))
+    return tools
+
+
 class Cell:
     """Build from the ``physics`` and ``cell`` config nodes; ``seed`` drives every random choice."""
 
@@ -102,23 +148,28 @@ class Cell:
         self.table = create_body(c, table, (0, 0, -tz / 2))
         self.table_spec = table
         self.table_top = 0.0
-        self.manipulators = {name: Manipulator(c, name, m, physics.dt)
+        specs = {name: build_part(name, node) for name, node in cell.parts.items() if node is not None}
+        tools = rigid_tools(cell, specs)
+        self.manipulators = {name: Manipulator(c, name, m, physics.dt, tuple(tools[name]))
                              for name, m in cell.manipulators.items()}
         self.parts: dict[str, Part] = {}
-        for name, node in cell.parts.items():
-            if node is None:  # left out
+        for name, (spec, part_cfg) in specs.items():
+            if part_cfg.hold == "rigid":
+                self.parts[name] = RigidPart(c, spec, part_cfg, self.manipulators[part_cfg.held_by or
+                                                                                  part_cfg.support.split("/")[0]])
                 continue
-            spec, part_cfg = build_part(name, node)
             support = self._holder(name, part_cfg.held_by) if part_cfg.held_by else \
                 self._support(name, part_cfg.support)
             self.parts[name] = Part(c, spec, part_cfg, support)
         self.switches = {name: False for name in cell.switches}
+        loose = {n: part for n, part in self.parts.items() if not isinstance(part, RigidPart)}
         for m in self.manipulators.values():
             if m.gripper is not None:
-                m.gripper.parts = {n: part.body for n, part in self.parts.items() if part.spec.mass > 0}
+                m.gripper.parts = {n: part.body for n, part in loose.items() if part.spec.mass > 0}
         for name, part in self.parts.items():
             if part.cfg.held_by:
-                self.manipulators[part.cfg.held_by].gripper.hold(name, part.spec.extra["outer_radius"])
+                self.manipulators[part.cfg.held_by].gripper.hold(name, part.spec.extra["outer_radius"],
+                                                                 rigid=name not in loose)
         self.dispensers = {name: Dispenser(name, d, self.parts) for name, d in cell.dispensers.items() if d is not None}
         self.fixtures = {name: self._fixture(name, f) for name, f in cell.fixtures.items()}
         if any(f.clamped for f in cell.fixtures.values()):
@@ -135,7 +186,7 @@ class Cell:
                                   + ", ".join(self.lights))
         self.cameras = {name: Camera(c, name, cam, np.random.default_rng([seed, i]), self._mount(name, cam.mount),
                                      egl) for i, (name, cam) in enumerate(cell.cameras.items())}
-        for body in [self.table] + [part.body for part in self.parts.values()]:
+        for body in [self.table] + [part.body for part in loose.values()]:
             p.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_DISABLE_SLEEPING, physicsClientId=c)
 
     def reset_clock(self, settle_steps: int = 10) -> None:
@@ -164,6 +215,9 @@ class Cell:
         unknown = [n for n in cfg.parts if n not in self.parts]
         if unknown:
             raise ConfigError(f"{key}.parts", f"got {unknown}, expected parts of cell.parts: {', '.join(self.parts)}")
+        rigid = [n for n in cfg.parts if isinstance(self.parts[n], RigidPart)]
+        if rigid:
+            raise ConfigError(f"{key}.parts", f"got {rigid}, held rigidly (hold: rigid): a fixture clamps loose parts only")
         return Fixture(name, *where, {n: self.parts[n].body for n in cfg.parts}, self.client)
 
     def _support(self, part: str, on: str):
@@ -267,7 +321,7 @@ class Cell:
         out = [("table", self.table_spec.shapes)]
         out += [(name, part.spec.shapes) for name, part in self.parts.items()]
         for m in self.manipulators.values():
-            out += [(link.frame, link.shapes) for link in m.links]
+            out += [(link.frame, link.shapes) for link in m.links if link.frame not in m.tool_links]
         return out
 
     def close(self) -> None:

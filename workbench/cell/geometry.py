@@ -172,7 +172,7 @@ def compound_obj(shapes: tuple[Shape, ...]) -> str:
     return _wavefront(meshes)
 
 
-def _compound(client: int, shapes: tuple[Shape, ...], kind: str) -> int:
+def compound(client: int, shapes: tuple[Shape, ...], kind: str) -> int:
     """One collision or visual shape for a body of several shapes: a compound, so that the body is
     one rigid body (a multibody with a link per shape costs ~2-3x per step in contact)."""
     if len(shapes) == 1:
@@ -207,8 +207,8 @@ def create_body(client: int, spec: BodySpec, position, orientation=IDENTITY) -> 
         if np.abs(centroid).max() > 1e-6:
             raise ValueError(f"body {spec.name}: centroid at {centroid.round(6).tolist()} mm, expected the body "
                              "origin (Bullet's base frame is the centre of mass; see geometry.centred)")
-    body = p.createMultiBody(baseMass=spec.mass, baseCollisionShapeIndex=_compound(client, spec.shapes, "collision"),
-                             baseVisualShapeIndex=_compound(client, spec.shapes, "visual"),
+    body = p.createMultiBody(baseMass=spec.mass, baseCollisionShapeIndex=compound(client, spec.shapes, "collision"),
+                             baseVisualShapeIndex=compound(client, spec.shapes, "visual"),
                              basePosition=position, baseOrientation=orientation, physicsClientId=client)
     if len(spec.shapes) > 1:  # a shape array has no colours of its own
         p.changeVisualShape(body, -1, rgbaColor=spec.shapes[0].color, physicsClientId=client)

@@ -37,14 +37,18 @@ class Gripper:
             self._collide(self.parts[self.grasped], True)
             self._constraint, self.grasped, self._hold = None, None, None
 
-    def hold(self, name: str, radius: float) -> None:
+    def hold(self, name: str, radius: float, rigid: bool = False) -> None:
         """Start out holding a part that has been placed between the fingers: fingers closed on
-        its ``radius`` (mm), the grasp constraint made."""
+        its ``radius`` (mm), the grasp constraint made; a ``rigid`` part (a link of the chain, see
+        ``PartConfig.hold``) needs none, and opening the fingers does not let it go."""
         for finger in self.m.finger_links:
             p.resetJointState(self.m.body, finger, radius, physicsClientId=self.m.client)
         self.closed = True
         self._ref = [radius] * 2
-        self._attach(name, self.parts[name])
+        if rigid:
+            self.grasped, self._hold = name, [radius] * 2
+        else:
+            self._attach(name, self.parts[name])
 
     def _collide(self, body: int, enable: bool) -> None:
         """Collisions between the palm and fingers and a part (one rigid body)."""
@@ -54,7 +58,7 @@ class Gripper:
     @property
     def done(self) -> bool:
         q, _ = self.m.joint_positions()
-        fingers = q[len(self.m.servos):]
+        fingers = q[self.m.finger_start:]
         if self.closed:
             return self.grasped is not None or max(fingers) < 0.05
         return min(fingers) > self.cfg.stroke - 0.05
@@ -62,7 +66,7 @@ class Gripper:
     def width(self) -> float:
         """Distance between the finger faces, mm."""
         q, _ = self.m.joint_positions()
-        return float(sum(q[len(self.m.servos):]))
+        return float(sum(q[self.m.finger_start:]))
 
     def update(self, q, qd, ff) -> list[float]:
         target = -1.0 if self.closed else self.cfg.stroke
@@ -78,7 +82,7 @@ class Gripper:
         return forces
 
     def after_step(self) -> None:
-        if not self.closed or self._constraint is not None:
+        if not self.closed or self.grasped is not None:
             return
         for name, body in self.parts.items():
             touching = [p.getContactPoints(self.m.body, body, linkIndexA=f, physicsClientId=self.m.client)
@@ -92,4 +96,4 @@ class Gripper:
         self.grasped = name
         self._collide(body, False)
         q, _ = self.m.joint_positions()
-        self._hold = list(q[len(self.m.servos):])
+        self._hold = list(q[self.m.finger_start:])

@@ -11,10 +11,11 @@ from dataclasses import dataclass
 import numpy as np
 import pybullet as p
 
-from workbench.cell.geometry import IDENTITY, Shape
+from workbench.cell.geometry import IDENTITY, BodySpec, Shape, compound, mass_properties
 from workbench.cell.gripper import Gripper
 from workbench.cell.sensors import ForceTorqueSensor
 from workbench.cell.servo import AxisServo
+from workbench.cell.wrist import CompliantWrist
 from workbench.errors import ConfigError
 
 AXIS_TYPES = {"prismatic": p.JOINT_PRISMATIC, "revolute": p.JOINT_REVOLUTE}
@@ -27,20 +28,35 @@ class Link:
     shapes: tuple[Shape, ...]
 
 
+@dataclass(frozen=True)
+class Tool:
+    """A part built into the chain as a fixed link (a rigid hold): its body spec, the link frame it
+    hangs from (e.g. ``m1/palm``) and its pose in that frame (mm, xyzw)."""
+
+    spec: BodySpec
+    parent: str
+    position: tuple[float, float, float]
+    orientation: tuple[float, float, float, float]
+    inertia_scale: float = 1.0
+
+
 class Manipulator:
-    def __init__(self, client: int, name: str, cfg, dt: float):
+    def __init__(self, client: int, name: str, cfg, dt: float, tools: tuple[Tool, ...] = ()):
         self.client, self.name, self.cfg, self.dt = client, name, cfg, dt
         if not cfg.axes:
             raise ConfigError(f"cell.manipulators.{name}.axes", "expected at least one axis")
         self.links: list[Link] = []
         masses, cols, vis, pos, parents, types, axes = [], [], [], [], [], [], []
 
-        def add(frame, shapes, mass, position, parent, jtype, axis, collide):
+        orns = []
+
+        def add(frame, shapes, mass, position, parent, jtype, axis, collide, orientation=IDENTITY):
             self.links.append(Link(frame, len(self.links), tuple(shapes)))
             masses.append(mass)
-            cols.append(shapes[0].collision(client) if collide else -1)
-            vis.append(shapes[0].visual(client))
+            cols.append(compound(client, tuple(shapes), "collision") if collide else -1)
+            vis.append(compound(client, tuple(shapes), "visual"))
             pos.append(position)
+            orns.append(orientation)
             parents.append(parent)
             types.append(jtype)
             axes.append(axis)
@@ -57,6 +73,14 @@ class Manipulator:
             parent = add(f"{name}/{axis_name}", [box], a.mass, tuple(a.offset), parent,
                          AXIS_TYPES[a.type], tuple(a.axis), collide=False)
         self.axis_names = list(cfg.axes)
+        self.wrist_links: list[int] = []
+        if cfg.wrist is not None:  # two joints at the last axis's bottom face: the palm's top
+            last = cfg.axes[self.axis_names[-1]]
+            for k, (joint, axis) in enumerate(CompliantWrist.AXES):
+                pivot = Shape("box", (0.3, 0.3, 0.3), color=(0.4, 0.4, 0.45, 1.0))
+                parent = add(f"{name}/{joint}", [pivot], 0.001, (0.0, 0.0, -last.size[2] / 2 if k == 0 else 0.0),
+                             parent, p.JOINT_REVOLUTE, axis, collide=False)
+                self.wrist_links.append(parent - 1)
         self.sensor_link = self.palm_link = None
         self.finger_links: list[int] = []
         g = cfg.gripper
@@ -67,10 +91,10 @@ class Manipulator:
             offset = tuple(g.palm_offset) if g is not None else (0.0, 0.0, 0.0)
             color = tuple(g.color) if g is not None else (0.25, 0.25, 0.28, 1.0)
             shape = Shape("box", tuple(s / 2 for s in palm), position=offset, color=color)
-            # The sensor joint is fixed; its parent is the last axis link, never link 0 (a fixed
-            # joint under link 0 gets no contact response in PyBullet).
-            parent = add(f"{name}/palm", [shape], palm_mass,
-                         (0.0, 0.0, -(last.size[2] + palm[2]) / 2), parent, p.JOINT_FIXED,
+            # The sensor joint is fixed; its parent is the last axis link (or the wrist), never link
+            # 0 (a fixed joint under link 0 gets no contact response in PyBullet).
+            drop = palm[2] / 2 + (0.0 if self.wrist_links else last.size[2] / 2)
+            parent = add(f"{name}/palm", [shape], palm_mass, (0.0, 0.0, -drop), parent, p.JOINT_FIXED,
                          (0, 0, 1), collide=True)
             self.palm_link = parent - 1
         if g is not None:
@@ -80,12 +104,21 @@ class Manipulator:
                 add(f"{name}/{side}", [shape], g.mass, (0.0, sign * fy / 2, -(g.palm_size[2] + fz) / 2),
                     self.palm_link + 1, p.JOINT_PRISMATIC, (0.0, sign, 0.0), collide=True)
                 self.finger_links.append(len(self.links) - 1)
+        self.tool_links: dict[str, int] = {}
+        for tool in tools:
+            parent_link = next((link.index for link in self.links if link.frame == tool.parent), None)
+            if parent_link is None:
+                raise ConfigError(f"cell.parts.{tool.spec.name}.hold", f"rigid on {tool.parent!r}, expected a link "
+                                  f"of {name}: " + ", ".join(link.frame for link in self.links))
+            add(tool.spec.name, tool.spec.shapes, tool.spec.mass, tool.position, parent_link + 1, p.JOINT_FIXED,
+                (0, 0, 1), collide=True, orientation=tool.orientation)
+            self.tool_links[tool.spec.name] = len(self.links) - 1
         n = len(self.links)
         self.body = p.createMultiBody(
             baseMass=0.0, baseCollisionShapeIndex=-1, baseVisualShapeIndex=-1,
             basePosition=tuple(cfg.base), baseOrientation=p.getQuaternionFromEuler(np.radians(cfg.base_rpy)),
             linkMasses=masses, linkCollisionShapeIndices=cols,
-            linkVisualShapeIndices=vis, linkPositions=pos, linkOrientations=[IDENTITY] * n,
+            linkVisualShapeIndices=vis, linkPositions=pos, linkOrientations=orns,
             linkInertialFramePositions=[(0, 0, 0)] * n, linkInertialFrameOrientations=[IDENTITY] * n,
             linkParentIndices=parents, linkJointTypes=types, linkJointAxis=axes,
             physicsClientId=client)
@@ -94,17 +127,30 @@ class Manipulator:
             p.changeDynamics(self.body, i, maxJointVelocity=1e5, lateralFriction=1.0,
                              restitution=0.0, linearDamping=0.0, angularDamping=0.0,
                              physicsClientId=client)
+        for tool in tools:  # the part's own friction, its mass over its volume (see geometry.create_body)
+            link = self.tool_links[tool.spec.name]
+            volume, _, inertia = mass_properties(tool.spec.shapes)
+            p.changeDynamics(self.body, link, lateralFriction=tool.spec.friction, physicsClientId=client,
+                             localInertiaDiagonal=(tool.spec.mass / volume * tool.inertia_scale * np.diag(inertia)).tolist())
+            if len(tool.spec.shapes) > 1:  # a shape array has no colours of its own
+                p.changeVisualShape(self.body, link, rgbaColor=tool.spec.shapes[0].color, physicsClientId=client)
         p.setJointMotorControlArray(self.body, self.dof, p.VELOCITY_CONTROL,
                                     forces=[0.0] * len(self.dof), physicsClientId=client)
         home = [a.home * (np.pi / 180 if a.type == "revolute" else 1.0) for a in cfg.axes.values()]
+        home += [0.0] * len(self.wrist_links)
         home += [g.stroke] * len(self.finger_links) if g is not None else []
         for j, q in zip(self.dof, home):
             p.resetJointState(self.body, j, q, physicsClientId=client)
         mass_matrix = np.array(p.calculateMassMatrix(self.body, home, physicsClientId=client))
         self.servos = [AxisServo(k, a, mass_matrix[i, i]) for i, (k, a) in enumerate(cfg.axes.items())]
+        self.finger_start = len(self.servos) + len(self.wrist_links)  # dof order: axes, wrist, fingers
+        self.wrist = None
+        if cfg.wrist is not None:
+            self.wrist = CompliantWrist(f"cell.manipulators.{name}.wrist", cfg.wrist,
+                                        [mass_matrix[i, i] for i in range(len(self.servos), self.finger_start)], dt)
         self.gripper = None
         if g is not None:
-            self.gripper = Gripper(self, g, [mass_matrix[i, i] for i in range(len(self.servos), len(self.dof))])
+            self.gripper = Gripper(self, g, [mass_matrix[i, i] for i in range(self.finger_start, len(self.dof))])
         self.sensor = None
         if cfg.ft_sensor is not None:
             self.sensor = ForceTorqueSensor(client, self.body, self.palm_link, cfg.ft_sensor, dt)
@@ -153,8 +199,10 @@ class Manipulator:
         if self._base_gravity is not None:
             p.setGravity(*self._gravity, physicsClientId=self.client)
         forces = [s.update(self.dt, q[i], qd[i], ff[i]) for i, s in enumerate(self.servos)]
+        n = self.finger_start
+        if self.wrist is not None:  # passive: no gravity feed-forward (the spring carries the tool)
+            forces += self.wrist.torques(q[len(self.servos):n], qd[len(self.servos):n])
         if self.gripper is not None:
-            n = len(self.servos)
             forces += self.gripper.update(q[n:], qd[n:], ff[n:])
         p.setJointMotorControlArray(self.body, self.dof, p.TORQUE_CONTROL, forces=forces,
                                     physicsClientId=self.client)
@@ -172,10 +220,11 @@ class Manipulator:
         q, qd = self.joint_positions()
         forces = self._last_forces
         names = [f"{self.name}/{a}" for a in self.axis_names]
+        names += [f"{self.name}/{joint}" for joint, _ in CompliantWrist.AXES][: len(self.wrist_links)]
         names += [f"{self.name}/{f}" for f in ("finger_left", "finger_right")][: len(self.finger_links)]
         out = []
         for i, name in enumerate(names):
-            revolute = i < len(self.servos) and self.servos[i].revolute
+            revolute = self.servos[i].revolute if i < len(self.servos) else i < self.finger_start
             pos = self.servos[i].encoder(q[i]) if i < len(self.servos) else q[i]
             lin, eff = (1.0, 1e-6) if revolute else (1e-3, 1e-3)
             out.append((name, pos * lin, qd[i] * lin, forces[i] * eff))
@@ -184,7 +233,7 @@ class Manipulator:
     def link_poses(self) -> list[tuple[str, tuple, tuple]]:
         states = p.getLinkStates(self.body, list(range(len(self.links))), computeForwardKinematics=1,
                                  physicsClientId=self.client)
-        return [(link.frame, s[4], s[5]) for link, s in zip(self.links, states)]
+        return [(link.frame, s[4], s[5]) for link, s in zip(self.links, states) if link.frame not in self.tool_links]
 
     def tcp(self) -> np.ndarray:
         """World position (mm) of the tool centre point: between the fingers, or the palm."""

@@ -28,6 +28,11 @@ class PartConfig:
     color: list[float] = field(default_factory=lambda: [0.8, 0.5, 0.2, 1.0])
     friction: float = 0.5  # Bullet multiplies the two bodies' coefficients
     held_by: str = ""  # a manipulator whose gripper holds the part at the start (then no support)
+    hold: str = "grip"  # a part held_by a gripper or resting on a manipulator link (support) is held by:
+    #                     grip = a weld (the grasp, a fixture's clamp), which opening releases; rigid = a fixed
+    #                     link of that manipulator's chain, never released (Bullet solves a chain's joints
+    #                     exactly, a weld iteratively with the contacts: under a tilted insertion a weld turns
+    #                     ~0.3° and the parts slide in where rigid ones jam)
     inertia_scale: float = 1.0  # multiplies the rotational inertia: a gram part welded between heavy
     #                             links makes Bullet's iterative solver give way (welds turn ~0.3° under
     #                             50 mN); 100 keeps them rigid. Quasi-static motions are unaffected.
