@@ -1,19 +1,16 @@
-"""Seed 001's compliant motion controller (eq. 13), its stiffness modulation (eq. 14, the
-stiffness profile, constant) and the contact physics the insertion study stands on."""
+"""Seed 001's compliant motion controller (eq. 13) and its stiffness modulation (eq. 14, the
+stiffness profile, constant); the contact physics the insertion study stands on: tests/cell/test_jam.py."""
 
 from __future__ import annotations
 
 import math
 
 import numpy as np
-import pybullet as p
 import pytest
 
-from workbench.cell import Cell
 from workbench.control.stiffness import (ConstantStiffness, ForceConstraint, StiffnessProfile, compliant_step,
                                          fit_profile, force_constraint_factor, modulation, profile_factors,
                                          window_variance)
-from workbench.experiments.precision.teacher import end_point, move_by, settle_all, wait_for
 
 
 def test_eq14_high_inside_the_band_low_beyond_three_sigma():
@@ -83,39 +80,3 @@ def test_modulation_names(config):
         modulation("stiffness_profile", Learned)
     with pytest.raises(ValueError, match="expected one of proposed, stiffness_profile, constant"):
         modulation("impedance", Learned)
-
-
-def _descend(config, tilt_deg: float) -> dict:
-    """The sleeve aligned 0.3 mm over the cavity (tilted by manipulator 3), then stepped down
-    2.9 mm under position control; the contact normal forces and the depth reached."""
-    cfg = config("experiment=insertion_stiffness")
-    with Cell(cfg.physics, cfg.cell, seed=0) as cell:
-        sleeve, cavity = cell.parts["sleeve"], cell.parts["cavity"]
-        m1 = cell.manipulators["m1"]
-        cell.manipulators["m3"].move(rx=tilt_deg)
-        settle_all(cell)
-        for _ in range(3):
-            error = end_point(cavity, "top") + [0, 0, 0.3] - end_point(sleeve, "bottom")
-            move_by(m1, **dict(zip("xyz", error)))
-            settle_all(cell)
-        normal = []
-        for _ in range(29):
-            move_by(m1, z=-0.1)
-            wait_for(cell, cell.step, ("m1",), 0.05)
-            normal.append(sum(c[9] for c in p.getContactPoints(sleeve.body, cavity.body, physicsClientId=cell.client)))
-        depth = end_point(cavity, "top")[2] - end_point(sleeve, "bottom")[2]
-    return {"depth": depth, "normal": np.array(normal)}
-
-
-def test_aligned_sleeve_slides_over_the_cavity_without_force(config):
-    run = _descend(config, 0.0)
-    assert run["depth"] > 2.55  # 2.6 mm commanded below the cavity's top (10 µm diametral clearance)
-    assert run["normal"].max() < 1.0  # mN
-
-
-@pytest.mark.slow  # 29 position steps into the cavity with contact: 13-18 s
-def test_tilted_sleeve_presses_on_the_walls(config):
-    run = _descend(config, 0.5)
-    engaged = run["normal"][15:]  # over 1.2 mm deep: a 0.5° tilt needs 10 µm per 1.15 mm
-    assert 10.0 < engaged.max() < 1000.0  # mN: tens to hundreds
-    assert np.all(np.diff(engaged) > -5.0)  # rising with depth (within the filter's jitter)

@@ -38,6 +38,8 @@ class Part:
     """A body of the parts catalog, resting on its support: the table, another part (a tray) or a
     manipulator link (a stage's plate); ``support()`` gives the centre of that top face (mm)."""
 
+    link = -1  # its body's base: a loose part is a body of its own
+
     def __init__(self, client: int, spec: BodySpec, cfg, support):
         self.client, self.spec, self.cfg, self.name = client, spec, cfg, spec.name
         self.support = support
@@ -312,6 +314,12 @@ class Cell:
             state[name] = {"on": d.on, "volume_nl": d.volume}
         state["lights"] = {name: light.intensity for name, light in self.lights.items()}
         return state
+
+    def contact_force(self, a: str, b: str) -> float:
+        """The summed normal force (mN) of the contacts between parts ``a`` and ``b`` (last step)."""
+        pa, pb = self.parts[a], self.parts[b]
+        points = p.getContactPoints(pa.body, pb.body, linkIndexA=pa.link, linkIndexB=pb.link, physicsClientId=self.client)
+        return float(sum(c[9] for c in points))
 
     def sensors(self):
         return [m.sensor for m in self.manipulators.values() if m.sensor is not None]
