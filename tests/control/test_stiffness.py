@@ -28,13 +28,15 @@ def test_eq14_high_inside_the_band_low_beyond_three_sigma():
 
 
 def test_eq13_against_a_hand_computed_step():
-    # x: 0 + 0.5·(2 - 0) + 0.5·(30 - 0)/10 = 2.5; y: pure position control, no motion asked;
-    # z: -100 + 0.25·(-180 + 100) + 0.75·(5 - 10)/10 = -120.375
+    # x: 0 + 0.5·(2 - 0) + (30 - 0)/10 = 4; y: nothing asked, nothing felt: stays;
+    # z: -100 + 0.25·(-180 + 100) + (5 - 10)/10 = -120.5
     out = compliant_step([0.0, 0.0, -100.0], [2.0, 0.0, -180.0], [30.0, 0.0, 5.0], [0.0, 0.0, 10.0],
                          [0.5, 1.0, 0.25], 10.0)
-    assert out == pytest.approx([2.5, 0.0, -120.375])
+    assert out == pytest.approx([4.0, 0.0, -120.5])
     # Γ = 0: pure force control, the step gives way by (f - f_r)/k whatever the DS asks
     assert compliant_step([0.0] * 3, [5.0] * 3, [20.0, 0, 0], [0.0] * 3, [0.0] * 3, 10.0) == pytest.approx([2.0, 0, 0])
+    # Γ = I (constant stiffness): the DS reference, yielding 1 µm per 10 mN of force error (Λ acts)
+    assert compliant_step([0.0] * 3, [5.0] * 3, [20.0, 0, 0], [0.0] * 3, [1.0] * 3, 10.0) == pytest.approx([7.0, 5, 5])
 
 
 def test_stiffness_profile_criterion():

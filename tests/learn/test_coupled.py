@@ -114,7 +114,7 @@ def test_matches_gmr_condition_to_mvn(model):
     gmm = GMM(n_components=K, priors=model.priors_, means=model.means_,
               covariances=model.covariances_)
     q = np.array([0.0, 0.02, 0.3, 1.0, 2.2, 3.4, 6.0, 20.0])
-    mean, cov = model.predict(q, return_cov=True)
+    mean, cov = model.set_params(covariance="total").predict(q, return_cov=True)  # gmr's form
     for i, x in enumerate(q):
         mvn = gmm.condition([0], [x]).to_mvn()
         np.testing.assert_allclose(mean[i], mvn.mean, rtol=0, atol=1e-8)
@@ -130,7 +130,7 @@ def test_condition_matches_gmr_with_several_inputs():
     covs = A @ np.swapaxes(A, 1, 2) + 0.3 * np.eye(D)
     in_idx, out_idx = [3, 0], [1, 4, 2]
     x = rng.normal(size=(6, 2)) * 2.0
-    mean, cov = condition(priors, means, covs, x, in_idx, out_idx)
+    mean, cov = condition(priors, means, covs, x, in_idx, out_idx, covariance="total")
     h = responsibilities(priors, means, covs, x, in_idx)
     np.testing.assert_allclose(h.sum(axis=1), 1.0, rtol=1e-12)
     gmm = GMM(n_components=Kc, priors=priors, means=means, covariances=covs)
@@ -159,11 +159,13 @@ def test_total_covariance_includes_spread_of_component_means():
     priors = np.array([0.5, 0.5])
     means = np.array([[1.0, -1.0], [1.0, 1.0]])
     covs = np.array([np.diag([0.25, 0.01])] * 2)
-    mean, cov = condition(priors, means, covs, [1.0], [0])
+    mean, cov = condition(priors, means, covs, [1.0], [0], covariance="total")
     np.testing.assert_allclose(mean, [[0.0]], atol=1e-15)
     np.testing.assert_allclose(cov, [[[1.01]]], rtol=1e-12)
-    _, cov_paper = condition(priors, means, covs, [1.0], [0], total=False)  # eq. 12 as printed
-    np.testing.assert_allclose(cov_paper, [[[0.01]]], rtol=1e-12)
+    _, cov_paper = condition(priors, means, covs, [1.0], [0])  # eq. 12 as printed: sum_k h_k^2 C_k
+    np.testing.assert_allclose(cov_paper, [[[2 * 0.5 ** 2 * 0.01]]], rtol=1e-12)
+    with pytest.raises(ValueError, match="covariance: got 'within'"):
+        condition(priors, means, covs, [1.0], [0], covariance="within")
     mvn = GMM(2, priors=priors, means=means, covariances=covs).condition([0], [1.0]).to_mvn()
     np.testing.assert_allclose(cov[0], mvn.covariance, rtol=1e-12)
 
@@ -175,15 +177,16 @@ def test_bimodal_fit_band_covers_both_branches():
         s = np.linspace(2.0, 0.0, 150)[:, None] + rng.normal(0, 0.01, (150, 1))
         S.append(s)
         Y.append(np.full((150, 1), 1.0 if n % 2 else -1.0) + rng.normal(0, 0.05, (150, 1)))
-    m = CoupledGMR(n_components=2, random_state=0).fit(S, Y, target=[0.0])
+    m = CoupledGMR(n_components=2, random_state=0, covariance="total").fit(S, Y, target=[0.0])
     q = np.array([0.5, 1.0, 1.5])
     mean, cov = m.predict(q, return_cov=True)
     np.testing.assert_allclose(mean[:, 0], 0.0, atol=0.15)
     np.testing.assert_allclose(cov[:, 0, 0], 1.0, atol=0.15)  # spread of the branches, ~1.0025
-    _, within = condition(m.priors_, m.means_, m.covariances_, q, [0], total=False)
-    assert np.all(within[:, 0, 0] < 0.01)  # the paper's printed form would give ~0.0025
     lo, hi = m.band(q)
     assert np.all(lo < -1.0) and np.all(hi > 1.0)
+    paper = m.set_params(covariance="paper")  # the same fit: only the query changes
+    _, narrow = paper.predict(q, return_cov=True)
+    assert np.all(narrow[:, 0, 0] < 0.01)  # the paper's form: ~h² of the within variance 0.0025
 
 
 # ---------------------------------------------------------------------- (3) persistence
@@ -191,7 +194,7 @@ def test_save_load_round_trip(model, tmp_path):
     path = tmp_path / "coupled.json"
     model.save(path)
     doc = json.loads(path.read_text())
-    assert doc["format"] == "workbench.CoupledGMR/1"
+    assert doc["format"] == "workbench.CoupledGMR/2"
     assert isinstance(doc["fitted"]["means_"]["__ndarray__"], list)  # nested lists, no pickle
     m2 = CoupledGMR.load(path)
     for a in ("priors_", "means_", "covariances_", "target_"):

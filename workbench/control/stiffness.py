@@ -1,10 +1,24 @@
 """The compliant motion controller of seed 001 (eq. 13) and its stiffness modulation (section VI.D).
 
-Eq. 13, per manipulator axis i with stiffness k_i (Λ) and modulation factor γ_i ∈ [0, 1] (Γ):
+Eq. 13 as the text extraction gives it (symbols Γ and the inner Λ lost, superscripts in order):
 
-    ξm(t+1) = ξm(t) + Γ (ξmr(t+1) - ξm(t)) + (I - Γ) Λ⁻¹ (ξf(t) - ξfr(t+1))
+    ( 1) ( ) 1 ( ) ( 1) ( ) ( 1) ( )t t t t t t t
+    m m mr m fr fξ ξ Λ ξ ξ ξ ξ
 
-γ = 1 is position control along the DS reference, γ = 0 force control towards the desired force.
+Reconstructed, per manipulator axis i with stiffness k_i (Λ, mN/µm) and modulation factor
+γ_i ∈ [0, 1] (Γ):
+
+    ξm(t+1) = ξm(t) + Λ⁻¹ [ Γ(t) Λ (ξmr(t+1) - ξm(t)) + (ξfr(t+1) - ξf(t)) ]
+            = ξm(t) + Γ(t) (ξmr(t+1) - ξm(t)) + Λ⁻¹ (ξfr(t+1) - ξf(t))
+
+It matches the superscripts' order (t+1, t, ⁻¹, t, t+1, t, t+1, t) and the text: "the stiffness
+model assumption ξf = Λ ξm"; "the smaller γ_i is, the more compliant the controller is" (γ scales
+the position-tracking term against the force term); Λ = 10 mN/µm "for all" three methods, so Λ
+acts in every one: Γ = I (constant stiffness) tracks the DS reference while yielding 1 µm per
+10 mN of force error, γ → 0 is force control. The output is the manipulator's next position,
+commanded as an absolute target to a stage far stiffer than Λ (not added to the servo's last
+target, where a stage's deflection under load would accumulate).
+
 Our forces are what the environment exerts on object 1 (world axes), the opposite of the paper's
 sensor reading, so its ξfr - ξf reads ξf - ξfr here: pushed harder than desired, give way.
 
@@ -18,7 +32,7 @@ Three ways to set Γ each step, one interface (``factor``):
   variable the demonstrations agree on is the one the task holds, so
   γ = (1 - v_m) / ((1 - v_m) + (1 - v_f)); the profile γ over the motion (||ξm - ξm*||) is
   learned with a GMM (GMR, as the coupled force): the estimator ``StiffnessProfile``
-  (scikit-learn contract, JSON format tag ``workbench.StiffnessProfile/1``), which is also the
+  (scikit-learn contract, JSON format tag ``workbench.StiffnessProfile/2``), which is also the
   modulation;
 * ``constant``: Γ = I.
 """
@@ -34,11 +48,11 @@ PROFILE_WINDOW = 5  # steps (section VII.B.5)
 
 
 def compliant_step(xi_m, xi_mr, f, f_ref, gamma, stiffness) -> np.ndarray:
-    """Eq. 13: the next position reference from the current position ξm, the DS's next state ξmr,
-    the measured force ξf, the desired force ξfr, the factors Γ (diagonal) and Λ (diagonal, force
-    per length). Any consistent units (here µm, mN, mN/µm)."""
+    """Eq. 13 (reconstructed, see the module doc): the next position from the current position ξm,
+    the DS's next state ξmr, the measured force ξf, the desired force ξfr, the factors Γ (diagonal)
+    and Λ (diagonal, force per length). Any consistent units (here µm, mN, mN/µm)."""
     xi_m, gamma = np.asarray(xi_m, float), np.asarray(gamma, float)
-    return xi_m + gamma * (np.asarray(xi_mr) - xi_m) + (1.0 - gamma) * (np.asarray(f) - np.asarray(f_ref)) / stiffness
+    return xi_m + gamma * (np.asarray(xi_mr) - xi_m) + (np.asarray(f) - np.asarray(f_ref)) / stiffness
 
 
 def force_constraint_factor(e_f, sigma_f) -> np.ndarray:
@@ -99,7 +113,7 @@ class StiffnessProfile(CoupledGMR):
         Number of Gaussians of the GMR.
     window : int, default=PROFILE_WINDOW (5)
         Steps over which the variances across demonstrations are averaged.
-    reg_covar, random_state, max_iter, n_init
+    reg_covar, random_state, max_iter, n_init, covariance
         As ``CoupledGMR``'s.
 
     Attributes
@@ -110,13 +124,14 @@ class StiffnessProfile(CoupledGMR):
     name = "stiffness_profile"
 
     def __init__(self, n_components=3, window=PROFILE_WINDOW, reg_covar=1e-6, random_state=None,
-                 max_iter=500, n_init=1):
+                 max_iter=500, n_init=1, covariance="paper"):
         self.n_components = n_components
         self.window = window
         self.reg_covar = reg_covar
         self.random_state = random_state
         self.max_iter = max_iter
         self.n_init = n_init
+        self.covariance = covariance
 
     def fit(self, motions, forces) -> "StiffnessProfile":
         """Fit the profile on demonstrations.

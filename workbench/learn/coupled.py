@@ -14,23 +14,23 @@ from a Gaussian mixture over the joint [phi, xi_cp] fitted by EM:
 
 and the conditional covariance gives the allowed band mean -/+ 3 sigma of section VI.B.
 
-Covariance (eq. 12) -- design choice
-------------------------------------
-The paper writes the conditional covariance as
+Covariance (eq. 12) -- two forms, ``covariance=``
+------------------------------------------------
+``"paper"`` (the default) is eq. 12 as seed 001 prints it, with squared weights as in Calinon's GMR
+(the covariance of the weighted sum of the components' estimates, taken as independent):
 
-    Sigma_cp = sum_k h_k(phi) [Sigma_cp^k - Sigma_cp,m^k (Sigma_m^k)^-1 Sigma_m,cp^k],
+    Sigma_cp = sum_k h_k(phi)^2 [Sigma_cp^k - Sigma_cp,m^k (Sigma_m^k)^-1 Sigma_m,cp^k]
+             = sum_k h_k^2 C_k.
 
-i.e. only the responsibility-weighted *within-component* covariances C_k. That omits the spread of
-the component means m_k(phi) around the mixture mean, so where two components with different
-means overlap in phi (a bimodal conditional) it underestimates the uncertainty (the band can be
-much narrower than the data). This module uses the full law of total covariance
+``"total"`` is the law of total covariance, the covariance of the conditional mixture itself
 
     Sigma_cp = sum_k h_k (C_k + m_k m_k^T) - mu mu^T
              = sum_k h_k C_k + sum_k h_k (m_k - mu)(m_k - mu)^T,
 
-which is what ``gmr``'s ``GMM.condition(...).to_mvn()`` returns and which reduces to the paper's
-form when a single component is responsible. ``condition(..., total=False)`` gives the paper's
-form for comparison.
+which is what ``gmr``'s ``GMM.condition(...).to_mvn()`` returns. Where one component is responsible
+the two agree; where components overlap the paper's form is narrower (h_k^2 <= h_k, and it leaves
+out the spread of the component means), so its band, and the eq. 14 stiffness modulation that reads
+it, are tighter.
 
 Other choices
 -------------
@@ -45,7 +45,7 @@ Other choices
   ``MVN.predict``; ``condition`` mixes them with those weights, vectorised over the queries.
 * Estimator contract: scikit-learn's (``get_params`` / ``set_params`` / ``clone``; hyper-parameters
   are checked in ``fit``; ``NotFittedError`` before it); JSON persistence by
-  ``workbench.learn.persist`` (format tag ``workbench.CoupledGMR/1``).
+  ``workbench.learn.persist`` (format tag ``workbench.CoupledGMR/2``).
 * phi must be >= 0 (it is a norm); predicting outside the demonstrated range of phi extrapolates
   with the nearest components' regression lines, as GMR always does.
 """
@@ -128,7 +128,10 @@ def responsibilities(priors, means, covariances, x, in_idx):
     return gaussian.responsibilities(x, priors, means[:, i], chol)
 
 
-def condition(priors, means, covariances, x, in_idx, out_idx=None, total=True):
+COVARIANCES = ("paper", "total")  # eq. 12's forms (module docstring)
+
+
+def condition(priors, means, covariances, x, in_idx, out_idx=None, covariance="paper"):
     """Gaussian mixture regression: mean and covariance of p(y | x) for each query, vectorised.
 
     Parameters
@@ -144,11 +147,10 @@ def condition(priors, means, covariances, x, in_idx, out_idx=None, total=True):
         Indices of the conditioning dimensions.
     out_idx : sequence of int, optional
         Indices of the output dimensions (default: all the others, in order).
-    total : bool, default=True
-        True -> the law of total covariance sum_k h_k (C_k + m_k m_k^T) - mu mu^T, i.e. the
-        covariance of the conditional mixture (what gmr's ``condition().to_mvn()`` gives);
-        False -> the paper's eq. 12, sum_k h_k C_k, which leaves out the spread of the component
-        means (see the module docstring).
+    covariance : {"paper", "total"}, default="paper"
+        "paper" -> eq. 12 as printed, sum_k h_k^2 C_k; "total" -> the law of total covariance
+        sum_k h_k (C_k + m_k m_k^T) - mu mu^T, the covariance of the conditional mixture (what
+        gmr's ``condition().to_mvn()`` gives); see the module docstring.
 
     Returns
     -------
@@ -169,7 +171,13 @@ def condition(priors, means, covariances, x, in_idx, out_idx=None, total=True):
         if np.intersect1d(i, o).size:
             raise ValueError(f"out_idx: overlaps in_idx at {np.intersect1d(i, o).tolist()}")
     x = _check_x(x, i.size)
-    return _mix(priors, means, _conditionals(means, covariances, i, o), x, i, o, total)
+    return _mix(priors, means, _conditionals(means, covariances, i, o), x, i, o, _check_covariance(covariance))
+
+
+def _check_covariance(covariance: str) -> str:
+    if covariance not in COVARIANCES:
+        raise ValueError(f"covariance: got {covariance!r}, expected one of {', '.join(COVARIANCES)} (eq. 12's forms)")
+    return covariance
 
 
 def _conditionals(means, covariances, i, o):
@@ -191,24 +199,24 @@ def _conditionals(means, covariances, i, o):
     return chol, A, 0.5 * (C + np.swapaxes(C, 1, 2))
 
 
-def _mix(priors, means, conditionals, x, i, o, total):
-    """Mean (n, do) and covariance (n, do, do) of the conditional mixture at queries x (n, di)."""
+def _mix(priors, means, conditionals, x, i, o, covariance):
+    """Mean (n, do) and covariance (n, do, do) of the conditional mixture at queries x (n, di),
+    the covariance in eq. 12's ``covariance`` form."""
     chol, A, C = conditionals
     h = gaussian.responsibilities(x, priors, means[:, i], chol)            # (n, K)
     diff = x[:, None, :] - means[None, :, i]                               # (n, K, di)
     m = means[None, :, o] + np.einsum("koi,nki->nko", A, diff)             # (n, K, do)
     mean = np.einsum("nk,nko->no", h, m)
-    cov = np.einsum("nk,kab->nab", h, C)
-    if total:
-        dm = m - mean[:, None, :]
-        cov = cov + np.einsum("nk,nka,nkb->nab", h, dm, dm)
-    return mean, cov
+    if covariance == "paper":
+        return mean, np.einsum("nk,kab->nab", h * h, C)
+    dm = m - mean[:, None, :]
+    return mean, np.einsum("nk,kab->nab", h, C) + np.einsum("nk,nka,nkb->nab", h, dm, dm)
 
 
 # ---------------------------------------------------------------------- estimator
 class CoupledGMR(JsonModel, BaseEstimator):
     """p(xi_cp, phi(xi)) as a GMM (EM), with phi(xi) = ||xi - target||; GMR gives E[xi_cp | phi]
-    (eq. 7) and the conditional covariance (eq. 12, law-of-total-covariance form, see the module
+    (eq. 7) and the conditional covariance (eq. 12 in its ``covariance`` form, see the module
     docstring), so a k-sigma band comes out.
 
     Parameters
@@ -223,6 +231,8 @@ class CoupledGMR(JsonModel, BaseEstimator):
         Maximum EM iterations per initialisation.
     n_init : int, default=1
         Number of EM initialisations, the best likelihood is kept.
+    covariance : {"paper", "total"}, default="paper"
+        Eq. 12's form: the paper's squared weights, or the law of total covariance.
 
     Attributes
     ----------
@@ -243,13 +253,16 @@ class CoupledGMR(JsonModel, BaseEstimator):
     """
 
     _fitted_attributes = ("priors_", "means_", "covariances_", "target_")
+    _format_version = 2  # 2: the covariance hyper-parameter (files of 1 held the total covariance's fits)
 
-    def __init__(self, n_components=3, reg_covar=1e-6, random_state=None, max_iter=500, n_init=1):
+    def __init__(self, n_components=3, reg_covar=1e-6, random_state=None, max_iter=500, n_init=1,
+                 covariance="paper"):
         self.n_components = n_components
         self.reg_covar = reg_covar
         self.random_state = random_state
         self.max_iter = max_iter
         self.n_init = n_init
+        self.covariance = covariance
 
     # ------------------------------------------------------------------ input checking
     @staticmethod
@@ -283,6 +296,7 @@ class CoupledGMR(JsonModel, BaseEstimator):
         check_random_state("random_state", self.random_state)
         check_int("max_iter", self.max_iter)
         check_int("n_init", self.n_init)
+        _check_covariance(self.covariance)
 
     def _check_loaded(self):
         _check_gmm(self.priors_, self.means_, self.covariances_)
@@ -387,7 +401,7 @@ class CoupledGMR(JsonModel, BaseEstimator):
         self._check_fitted()
         p = self._progress(progress)
         out = np.arange(1, self.means_.shape[1])  # columns 1: are xi_cp, given column 0 (phi)
-        mean, cov = _mix(self.priors_, self.means_, self._conditionals(), p[:, None], _IN, out, total=True)
+        mean, cov = _mix(self.priors_, self.means_, self._conditionals(), p[:, None], _IN, out, _check_covariance(self.covariance))
         return (mean, cov) if return_cov else mean
 
     def _conditionals(self):

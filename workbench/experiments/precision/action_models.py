@@ -126,7 +126,7 @@ def fit_action(index: int, segments, cfg) -> Action:
     action.seds = SEDS(min(K_ds, sum(len(x) for x in relative)), objective="mse", random_state=cfg.seed,
                        max_iter=cfg.seds_max_iter).fit(relative, velocities=[forward_velocities(x) for x in relative],
                                                        target=np.zeros(target.shape))
-    action.coupled = CoupledGMR(cfg.coupled_components, random_state=cfg.seed).fit(
+    action.coupled = CoupledGMR(cfg.coupled_components, random_state=cfg.seed, covariance=cfg.coupled_covariance).fit(
         relative, [c for _, c in pairs], target=np.zeros(target.shape))
     if first.action_class == "force_constrained":
         action.profile = fit_profile(relative, [c for _, c in pairs], cfg.coupled_components, cfg.seed)

@@ -51,6 +51,7 @@ class PrecisionLearnConfig:
     ifds_components: int = 3  # image feature dynamical system (section VII.B.2: K = 3)
     fcm_components: int = 2  # force constrained motion (VII.B.4: K = 2)
     coupled_components: int = 3  # coupled state inference (K = 3)
+    coupled_covariance: str = "paper"  # eq. 12: paper (squared weights, as printed) | total (law of total covariance)
     seds_max_iter: int = 500  # SEDS optimiser iterations (the paper's 500, objective mse)
 
 

@@ -202,10 +202,10 @@ class SkillExecutor:
                 return {"ok": True, "steps": t, "final_um": xi_m.tolist(), "force_mN": f.tolist()}
             previous = xi_m
             f_ref, cov_next = action.coupled.infer(x_next, return_cov=True)
-            step = compliant_step(xi_m, x_next + target, f, f_ref, gamma, ev.stiffness) - xi_m
+            command = start + compliant_step(xi_m, x_next + target, f, f_ref, gamma, ev.stiffness)  # µm
             ref = {"ref_m": ((start + x_next + target) * 1e-6).tolist(), "ref_f": (f_ref * 1e-3).tolist(),
                    "sigma_f": (self._sigma(cov_next) * 1e-3).tolist()}
-            self._move(mover, **dict(zip("xyz", step * 1e-3)))
+            m.move(**dict(zip("xyz", command * 1e-3)))  # absolute: the stage goes where eq. 13 says
             self._wait(tick, (mover,))
         return {"ok": False, "steps": ev.max_steps, "error": f"not converged in {ev.max_steps} steps"}
 

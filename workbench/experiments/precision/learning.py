@@ -19,7 +19,7 @@ def learn_skill(run_dir, job) -> Path:
     ok = _completed(run_dir)
     stages = by_stage([segs for segs in demos if not segs or segs[0].demo in ok])
     params = SimpleNamespace(seed=int(job.seed), **{k: getattr(job.learn, k) for k in (
-        "ifds_components", "fcm_components", "coupled_components", "seds_max_iter")})
+        "ifds_components", "fcm_components", "coupled_components", "coupled_covariance", "seds_max_iter")})
     actions = [fit_action(i, segs, params) for i, segs in enumerate(stages)]
     out = save_skill(actions, RunDir(run_dir).skill)
     summary = [{"index": a.index, "name": a.name, "action_class": a.action_class, "controllers": a.controllers,
