@@ -22,8 +22,8 @@ cell:  # contact that jams as the paper's: rigid parts in rigid chains (README, 
     m3:
       axes:
         z: {stiffness: 2.0e5}
-        rx: {stiffness: 5.0e6}  # mN·mm/rad: 200 mN at the cavity's 1.5 mm lever turns it 0.003°
-        ry: {stiffness: 5.0e6}
+        rx: {stiffness: 2.0e6}  # mN·mm/rad: 200 mN at the cavity's 1.5 mm lever turns it 0.009° (5e6 rings at dt 1 ms)
+        ry: {stiffness: 2.0e6}
   parts:
     sleeve: {hold: rigid, segments: 60}  # 60 faces: the polygon's corners 1.9 µm out, <= 1/4 of the 10 µm fit
     cavity: {hold: rigid}
