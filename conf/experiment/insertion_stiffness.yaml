@@ -19,6 +19,7 @@ cell:  # contact that jams as the paper's: rigid parts in rigid chains (README, 
         x: {stiffness: 2.0e5}
         y: {stiffness: 2.0e5}
         z: {stiffness: 2.0e5, mass: 0.5}
+      wrist: {stiffness: 2.0e4}  # the grasp's rotational compliance (README, "Contact that jams")
     m3:
       axes:
         z: {stiffness: 2.0e5}
@@ -38,7 +39,7 @@ precision:
   start_xy: 0.01  # mm: the alignment error the pose alignment leaves
   start_xy_wide: 0.01
   start_gap: [0.99, 1.01]  # the pose alignment leaves a precise gap (ξm is relative to the start)
-  start_attitude: 0.8  # beyond the settings' 0.5: the demonstrated force band must cover their friction
+  start_attitude: 0.5  # the paper's range (the settings B-E are ±0.5° in each view)
   lateral_force: 0.05  # N: the teacher lets forces rise further before correcting sideways (paper: within 100 mN)
 learn:
   fcm_components: 3  # the paper's K = 2 leaves a sluggish attractor: 92 DS steps and 21 µm short, K = 3: 68, 10 µm
