@@ -15,10 +15,11 @@ cell:  # contact that jams as the paper's: rigid parts in rigid chains (README, 
   manipulators:
     m1:  # stages far stiffer than the controller's Λ = 10 mN/µm: 200 mN/µm deflects 1 µm (the axes'
       #  resolution) under Table II's largest forces; the z carriage heavy enough for that spring at dt 1 ms
+      #  (stepping mode, quasi-static: 200 mm/s² completes a 10 µm step in 14 ms, 20 took 45)
       axes:
-        x: {stiffness: 2.0e5}
-        y: {stiffness: 2.0e5}
-        z: {stiffness: 2.0e5, mass: 0.5}
+        x: {stiffness: 2.0e5, max_acceleration: 200}
+        y: {stiffness: 2.0e5, max_acceleration: 200}
+        z: {stiffness: 2.0e5, mass: 0.5, max_acceleration: 200}
       wrist: {stiffness: 2.0e4}  # the grasp's rotational compliance (README, "Contact that jams")
     m3:
       axes:
@@ -35,6 +36,7 @@ record:
   rates: {state: 50.0, wrench: 250.0}
 precision:
   task: sleeve_insertion
+  settle: 0.02  # s after each step: the stiff stages ring down in < 10 ms (5x fewer physics steps than 0.05 + 20 mm/s²)
   full_demos: 10
   start_xy: 0.01  # mm: the alignment error the pose alignment leaves
   start_xy_wide: 0.01
