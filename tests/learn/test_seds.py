@@ -172,3 +172,30 @@ def test_lyapunov_on_random_data():
     assert np.all(dV < 0)
     end = model.rollout(model.target_ + rng.uniform(-20, 20, (50, 3)), 0.1, 3000)[-1]
     assert np.abs(end - model.target_).max() < 1e-2
+
+
+def test_the_discrete_step_is_certified_where_the_euler_step_is_not(fitted):
+    """A stable field whose plain Euler step overshoots: A = -2.5 I is continuous-time stable, but
+    x + f(x) = -1.5 x diverges; is_stable(dt=1) says so, and step() takes the certified substeps."""
+    _, m, *_ = fitted["GShape"]
+    m = SEDS(**m.get_params())
+    m.priors_, m.target_ = np.array([1.0]), np.zeros(2)
+    m.means_, m.covariances_ = np.zeros((1, 4)), np.eye(4)[None]
+    m.A_ = -2.5 * np.eye(2)[None]
+    m.n_features_in_ = 2
+    assert m.is_stable() and not m.is_stable(dt=1.0) and m.is_stable(dt=0.5)
+    assert m.substeps(1.0) == 2
+    x = np.array([[3.0, -4.0]])
+    assert np.linalg.norm(x + m.predict(x)) > np.linalg.norm(x)  # the plain Euler step grows
+    path = [x]
+    for _ in range(20):
+        path.append(m.step(path[-1]))
+    norms = [float(np.linalg.norm(p)) for p in path]
+    assert all(b < a for a, b in zip(norms, norms[1:])) and norms[-1] < 1e-3 * norms[0]
+
+
+@pytest.mark.parametrize("name", list(BOUNDS))
+def test_the_learned_lasa_models_step_in_certified_substeps(fitted, name):
+    _, m, tr, *_ = fitted[name]
+    n = m.substeps(1.0)
+    assert m.is_stable(dt=1.0 / n) and (n == 1 or not m.is_stable(dt=1.0 / (n - 1)))

@@ -550,14 +550,50 @@ class SEDS(JsonModel, BaseEstimator):
             out[i + 1] = x
         return out[:, 0] if single else out
 
-    def is_stable(self, atol: float = 1e-9) -> bool:
+    def substeps(self, dt: float = 1.0) -> int:
+        """The fewest Euler substeps n for which ``is_stable(dt=dt / n)``: what ``step`` takes."""
+        self._check_fitted()
+        for n in range(1, 10_001):
+            if self.is_stable(dt=dt / n):
+                return n
+        raise ValueError(f"no Euler substep of dt = {dt} up to dt / 10000 is a contraction: the model is not stable")
+
+    def step(self, X, dt: float = 1.0) -> np.ndarray:
+        """The positions after ``dt`` of the learned flow, by ``substeps(dt)`` Euler substeps: each
+        one certified contracting (``is_stable(dt=...)``), so the step an executor takes is one of
+        the stable system it learned (with dt = 1: the demonstrations' sampling step).
+
+        Parameters
+        ----------
+        X : ndarray of shape (n_samples, n_dims)
+            Positions (a (n_dims,) array is one position).
+        dt : float, default=1.0
+
+        Returns
+        -------
+        X_next : ndarray of shape (n_samples, n_dims)
+        """
+        n = self.substeps(dt)
+        x = np.atleast_2d(np.asarray(X, float))
+        for _ in range(n):
+            x = x + (dt / n) * self.predict(x)
+        return x
+
+    def is_stable(self, atol: float = 1e-9, dt: float | None = None) -> bool:
         """Whether the fitted model meets the SEDS stability conditions: every A_k + A_k^T
-        negative definite and b_k = mu_k^xdot - A_k mu_k^x = -A_k x* (relative tolerance ``atol``)."""
+        negative definite and b_k = mu_k^xdot - A_k mu_k^x = -A_k x* (relative tolerance ``atol``).
+
+        With ``dt``, also the discrete system an executor steps, x <- x + dt f(x): every
+        ||I + dt A_k||_2 < 1. Then each step is a contraction towards x* (a convex combination of
+        contractions with the common fixed point x*), whatever the responsibilities; the
+        continuous conditions alone allow an Euler step that overshoots and diverges."""
         self._check_fitted()
         d = self.target_.shape[0]
         for k in range(self.A_.shape[0]):
             A = self.A_[k]
             if not np.all(np.linalg.eigvalsh(A + A.T) < 0):
+                return False
+            if dt is not None and np.linalg.norm(np.eye(d) + dt * A, 2) >= 1.0:
                 return False
             b = self.means_[k, d:] - A @ self.means_[k, :d]
             scale = max(1.0, float(np.abs(A @ self.target_).max()), float(np.abs(b).max()))

@@ -25,10 +25,12 @@ def learn_skill(run_dir, job) -> Path:
     summary = [{"index": a.index, "name": a.name, "action_class": a.action_class, "controllers": a.controllers,
                 "demos": a.params["demos"], "target": a.target,
                 "stable": None if a.seds is None else a.seds.is_stable(),
+                "substeps": None if a.seds is None else a.seds.substeps(),  # certified Euler steps per control step
                 "components": None if a.seds is None else a.seds.n_components} for a in actions]
     RunDir(run_dir).skill_summary.write_text(json.dumps({"seed": int(job.seed), "actions": summary}, indent=1))
     for a in summary:
-        extra = f", target {[round(v, 1) for v in a['target']]}, stable {a['stable']}" if a["target"] else ""
+        extra = (f", target {[round(v, 1) for v in a['target']]}, stable {a['stable']} "
+                 f"({a['substeps']} certified Euler step(s) per control step)") if a["target"] else ""
         print(f"  action {a['index'] + 1} {a['name']}: {a['action_class']} on {', '.join(a['controllers'])}, "
               f"{len(a['demos'])} demos{extra}")
     return out
