@@ -68,6 +68,20 @@ def test_table2_and_fig10(insertion_run, report):
         assert (report / "figures" / name).stat().st_size > 10_000, name
 
 
+def test_the_study_outcome_at_this_size_is_pinned(insertion_run):
+    """The outcome this reduced study gives (seed 0, 2 demonstrations, attitude B; README, "Table II
+    on this cell"), pinned so a change that alters it fails here and is re-measured on purpose:
+    constant stiffness and the proposed method insert, constant the faster with the larger force
+    error (the paper's ordering under B); the stiffness profile learned from 2 demonstrations holds
+    γ ≈ 0 in free air and does not move (force control with nothing to push on)."""
+    runs = {r["method"]: r for r in _runs(insertion_run)}
+    assert {m: r["success"] for m, r in runs.items()} == {"proposed": True, "stiffness_profile": False,
+                                                         "constant": True}
+    assert runs["constant"]["time_steps"] < runs["proposed"]["time_steps"]
+    assert runs["constant"]["max_force_error_mN"] > runs["proposed"]["max_force_error_mN"]
+    assert runs["stiffness_profile"]["max_force_error_mN"] < 2.0  # mN: it never touched
+
+
 def test_csv_matches_recordings(insertion_run, report):
     with open(report / CSV, newline="") as fh:
         lines = list(csv.reader(fh))
