@@ -521,8 +521,9 @@ class SEDS(JsonModel, BaseEstimator):
         Y = np.einsum("kij,nj->nki", self.A_, X - self.target_)
         return np.einsum("nk,nki->ni", H, Y)
 
-    def rollout(self, x0, dt: float, n_steps: int) -> np.ndarray:
-        """Integrate xdot = f(x) by explicit Euler.
+    def rollout(self, x0, dt: float, n_steps: int, certified: bool = False) -> np.ndarray:
+        """Integrate xdot = f(x) by explicit Euler (``certified``: each step by ``step``, as an
+        executor takes it).
 
         Parameters
         ----------
@@ -532,6 +533,8 @@ class SEDS(JsonModel, BaseEstimator):
             Time step.
         n_steps : int
             Number of Euler steps.
+        certified : bool, default=False
+            Each step in ``substeps(dt)`` certified substeps (``step``).
 
         Returns
         -------
@@ -546,7 +549,7 @@ class SEDS(JsonModel, BaseEstimator):
         out = np.empty((int(n_steps) + 1,) + x.shape)
         out[0] = x
         for i in range(int(n_steps)):
-            x = x + dt * self.predict(x)
+            x = self.step(x, dt) if certified else x + dt * self.predict(x)
             out[i + 1] = x
         return out[:, 0] if single else out
 

@@ -191,7 +191,7 @@ def ds_rollout(seds, start: np.ndarray, target: np.ndarray) -> np.ndarray:
     path = np.atleast_2d(np.asarray(start, float) - target)
     while len(path) <= ROLLOUT_STEPS:
         n = min(ROLLOUT_CHUNK, ROLLOUT_STEPS + 1 - len(path))
-        path = np.vstack([path, seds.rollout(path[-1], 1.0, n)[1:]])
+        path = np.vstack([path, seds.rollout(path[-1], 1.0, n, certified=True)[1:]])
         short = np.flatnonzero(np.linalg.norm(np.diff(path, axis=0), axis=1) < ROLLOUT_TOL_UM)
         if len(short):
             return path[:short[0] + 2] + target

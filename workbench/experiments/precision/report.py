@@ -227,7 +227,7 @@ def fig8_blocks(action, segs: list, seed: int) -> list[Block]:
     demo_full = [_frame_coords(s) for s in segs]
     target_full = np.nanmean([_complete(F, s, s.steps - 1, target)[0] for s in segs], axis=0)
     starts = np.array([x[0] - target for x in xs])
-    rolls = action.seds.rollout(starts, 1.0, ROLLOUT_STEPS) + target  # (n + 1, m, 3)
+    rolls = action.seds.rollout(starts, 1.0, ROLLOUT_STEPS, certified=True) + target  # (n + 1, m, 3)
     roll_full = [_complete(F, s, 0, rolls[:, i]) for i, s in enumerate(segs)]
     labels = [str(i + 1) for i in range(len(segs))]
     name = action.name
@@ -272,7 +272,7 @@ def fig8_blocks(action, segs: list, seed: int) -> list[Block]:
     lo, hi = starts.min(axis=0), starts.max(axis=0)
     span = np.where(hi - lo > 0, hi - lo, np.abs(starts).mean(axis=0) + 1.0)
     offsets = rng.uniform(lo - 0.5 * span, hi + 0.5 * span, size=(RANDOM_STARTS, starts.shape[1]))
-    rand = action.seds.rollout(offsets, 1.0, ROLLOUT_STEPS) + target
+    rand = action.seds.rollout(offsets, 1.0, ROLLOUT_STEPS, certified=True) + target
     final = np.linalg.norm(rand[-1] - target, axis=1)
     ok = final < CONVERGED_PX
     settles = [_settle(rand[:, i], target) for i in range(RANDOM_STARTS)]
