@@ -385,3 +385,31 @@ def test_bad_precision_config(config):
     cfg = config("experiment=precision_align", "cell.parts.cavity.chamfer=2.0")
     with pytest.raises(ConfigError, match="cell.parts.cavity.chamfer"):
         Cell(cfg.physics, cfg.cell)
+
+
+def test_bad_rigid_holds_name_the_key(config):
+    """hold: grip | rigid; rigid only in a manipulator's gripper or on its palm; never in a fixture."""
+    cases = [(("+cell.parts.sleeve.hold=glued",), "cell.parts.sleeve.hold", "expected grip or rigid"),
+             (("+cell.parts.backlight_side.hold=rigid",), "cell.parts.backlight_side.hold", "held_by a manipulator"),
+             (("+cell.parts.cavity.hold=rigid",), "cell.fixtures.holder.parts", "a fixture clamps loose parts only")]
+    for overrides, key, why in cases:
+        cfg = config("experiment=precision_align", *overrides)
+        with pytest.raises(ConfigError, match=key) as err:
+            Cell(cfg.physics, cfg.cell)
+        assert why in str(err.value), err.value
+
+
+def test_a_rigid_part_moves_with_its_manipulator_and_stays_when_the_gripper_opens(config):
+    cfg = config("experiment=insertion_stiffness")
+    with Cell(cfg.physics, cfg.cell, seed=0) as cell:
+        sleeve, m1 = cell.parts["sleeve"], cell.manipulators["m1"]
+        assert "sleeve" not in [frame for frame, _, _ in m1.link_poses()]  # on /tf once, as the part
+        assert [frame for frame, _, _ in cell.frames()].count("sleeve") == 1
+        before = np.array(sleeve.pose()[0])
+        m1.move(x=0.2)
+        m1.gripper.open()
+        cell.settle(1.0)
+        np.testing.assert_allclose(np.array(sleeve.pose()[0]) - before, [0.2, 0.0, 0.0], atol=2e-3)
+        assert cell.io()["gripper1"]["holding"] == "sleeve"
+        with pytest.raises(ValueError, match="held rigidly"):
+            sleeve.place([0.0, 0.0], 0.0)
