@@ -111,9 +111,9 @@ def rigid_tools(cell, specs: dict) -> dict[str, list[Tool]]:
         else:
             z = float(np.abs(rot[2]) @ np.asarray(plate)) / 2
         offset = rot.T @ np.array([cfg.position[0], cfg.position[1], z + spec.extra["bottom_offset"]])
-        turn = rot.T @ np.array(p.getMatrixFromQuaternion(p.getQuaternionFromEuler((0, 0, math.radians(cfg.yaw))))).reshape(3, 3)
-        tools[owner].append(Tool(spec, f"{owner}/palm", tuple(offset.tolist()),
-                                 tuple(Rotation.from_matrix(turn).as_quat().tolist()), cfg.inertia_scale))
+        turn = Rotation.from_matrix(rot.T) * Rotation.from_euler("z", cfg.yaw, degrees=True)  # yaw in the world
+        tools[owner].append(Tool(spec, f"{owner}/palm", tuple(offset.tolist()), tuple(turn.as_quat().tolist()),
+                                 cfg.inertia_scale))
     return tools
 
 
@@ -156,9 +156,9 @@ class Cell:
                              for name, m in cell.manipulators.items()}
         self.parts: dict[str, Part] = {}
         for name, (spec, part_cfg) in specs.items():
-            if part_cfg.hold == "rigid":
-                self.parts[name] = RigidPart(c, spec, part_cfg, self.manipulators[part_cfg.held_by or
-                                                                                  part_cfg.support.split("/")[0]])
+            owner = next((m for m in self.manipulators.values() if name in m.tool_links), None)
+            if owner is not None:  # hold: rigid (rigid_tools)
+                self.parts[name] = RigidPart(c, spec, part_cfg, owner)
                 continue
             support = self._holder(name, part_cfg.held_by) if part_cfg.held_by else \
                 self._support(name, part_cfg.support)

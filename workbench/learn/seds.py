@@ -548,8 +548,9 @@ class SEDS(JsonModel, BaseEstimator):
         x = np.atleast_2d(x0).copy()
         out = np.empty((int(n_steps) + 1,) + x.shape)
         out[0] = x
+        n = self.substeps(dt) if certified else 1
         for i in range(int(n_steps)):
-            x = self.step(x, dt) if certified else x + dt * self.predict(x)
+            x = self._euler(x, dt, n)
             out[i + 1] = x
         return out[:, 0] if single else out
 
@@ -576,8 +577,10 @@ class SEDS(JsonModel, BaseEstimator):
         -------
         X_next : ndarray of shape (n_samples, n_dims)
         """
-        n = self.substeps(dt)
-        x = np.atleast_2d(np.asarray(X, float))
+        return self._euler(np.atleast_2d(np.asarray(X, float)), dt, self.substeps(dt))
+
+    def _euler(self, x: np.ndarray, dt: float, n: int) -> np.ndarray:
+        """``n`` Euler substeps of dt / n from positions x (n_samples, n_dims)."""
         for _ in range(n):
             x = x + (dt / n) * self.predict(x)
         return x
