@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from workbench.control.stiffness import (ConstantStiffness, ForceConstraint, StiffnessProfile, compliant_step,
-                                         fit_profile, force_constraint_factor, modulation, profile_factors,
-                                         window_variance)
+                                         fit_profile, force_constraint_factor, leaves_contact, modulation,
+                                         profile_factors, released_preload, window_variance)
 
 
 def test_eq14_high_inside_the_band_low_beyond_three_sigma():
@@ -37,6 +37,27 @@ def test_eq13_against_a_hand_computed_step():
     assert compliant_step([0.0] * 3, [5.0] * 3, [20.0, 0, 0], [0.0] * 3, [0.0] * 3, 10.0) == pytest.approx([2.0, 0, 0])
     # Γ = I (constant stiffness): the DS reference, yielding 1 µm per 10 mN of force error (Λ acts)
     assert compliant_step([0.0] * 3, [5.0] * 3, [20.0, 0, 0], [0.0] * 3, [1.0] * 3, 10.0) == pytest.approx([7.0, 5, 5])
+
+
+def test_a_move_out_leaves_its_contact_an_insertion_or_a_descent_does_not():
+    up, down, floor = np.array([0.0, 0.0, 900.0]), np.array([0.0, 0.0, -20.0]), 2.0
+    preload = np.array([-11.0, -3.0, 50.0])  # a move-out's start: the descent's preload (contact pushes up)
+    assert leaves_contact(up, preload, floor)
+    assert not leaves_contact(down, preload, floor)  # pressing into it: a descent ending on the module
+    assert not leaves_contact(down, [0.0, 0.0, 0.0], floor)  # free air: an insertion's start
+    assert not leaves_contact(up, [0.0, 0.0, 1.5], floor)  # below the least force that counts as contact
+
+
+def test_released_preload_presses_for_no_more_than_is_left():
+    preload = np.array([-11.0, -3.0, 50.0])
+    # what is left of the preload is desired, no more
+    assert released_preload(preload, [-2.0, 0.0, 12.0]) == pytest.approx([-2.0, 0.0, 12.0])
+    # pushed harder than demonstrated, or from the other side: still a force error (the learned value, or 0)
+    assert released_preload(preload, [-15.0, 1.0, 80.0]) == pytest.approx([-11.0, 0.0, 50.0])
+    assert released_preload([0.0, 0.0, 0.0], [0.0, 0.0, 7.0]) == pytest.approx([0.0, 0.0, 0.0])
+    # eq. 14 then has no error to drop Γ for at a smaller preload
+    e = np.asarray([0.0, 0.0, 12.0]) - released_preload(preload, [0.0, 0.0, 12.0])
+    assert force_constraint_factor(e, np.full(3, 2.0)) == pytest.approx(np.full(3, 1 - 1 / (1 + math.exp(4))))
 
 
 def test_stiffness_profile_criterion():

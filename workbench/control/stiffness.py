@@ -55,6 +55,31 @@ def compliant_step(xi_m, xi_mr, f, f_ref, gamma, stiffness) -> np.ndarray:
     return xi_m + gamma * (np.asarray(xi_mr) - xi_m) + (np.asarray(f) - np.asarray(f_ref)) / stiffness
 
 
+def leaves_contact(step, f_start, floor: float) -> bool:
+    """Whether a force constrained action starts in a contact that its motion leaves (a move-out):
+    the desired force at its start ``f_start`` is a contact (some axis at least ``floor``, the least
+    force that counts as contact) and the DS's first ``step`` goes the way that force pushes the
+    object (step · f_start > 0). An insertion or a descent starts in free air or presses into the
+    contact: neither leaves."""
+    f_start = np.asarray(f_start, float)
+    return bool(np.abs(f_start).max() >= floor and float(np.dot(np.asarray(step, float), f_start)) > 0.0)
+
+
+def released_preload(f_ref, f) -> np.ndarray:
+    """The desired force of an action that leaves its contact (``leaves_contact``): per axis no more
+    than the measured force ``f`` still gives, ξfr,i = f_i clipped to [0, f_ref,i].
+
+    The contact a move-out starts in is the preload the previous action left (Fig. 11: the descent
+    presses until fz is about 50 mN), not a force the move-out applies: its demonstrations show it
+    falling to nothing as the motion leaves. Under the stiffness model ξf = Λ ξm a contact force can
+    only be raised by pressing into the contact, so tracking the demonstrated preload would push
+    against the DS's own motion, and eq. 14 would read a smaller preload as a force error and drop Γ
+    to 0 (the needle held on the module). A force beyond the desired one, or one from the other side,
+    is still an error (compliance, as before); where f_ref = 0 nothing changes."""
+    f_ref = np.asarray(f_ref, float)
+    return np.clip(np.asarray(f, float), np.minimum(f_ref, 0.0), np.maximum(f_ref, 0.0))
+
+
 def force_constraint_factor(e_f, sigma_f) -> np.ndarray:
     """Eq. 14: γ_i = 1 - 1 / (1 + exp(-2 (|e_fi| - 2 σ_fi) / σ_fi))."""
     e, s = np.abs(np.asarray(e_f, float)), np.maximum(np.asarray(sigma_f, float), 1e-9)

@@ -17,7 +17,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from workbench.control.stiffness import compliant_step, modulation
+from workbench.control.stiffness import compliant_step, leaves_contact, modulation, released_preload
 from workbench.control.visual import AttitudeController, PositionController, triangulate
 from workbench.experiments.precision.action_models import frames_on, image_state, load_skill
 from workbench.experiments.precision.actions import ATTENTION
@@ -89,6 +89,35 @@ def draw(image: np.ndarray, points: np.ndarray, color=(255, 0, 255)) -> np.ndarr
 def executor_teacher(cfg):
     """What the recorder runs for an execution of ``cfg.demo.skill``: the cell and the executor."""
     return cfg.cell, lambda cell, rng, stem: SkillExecutor(cell, cfg, rng, cfg.demo.skill)
+
+
+def force_sigma(cov, floor: float) -> np.ndarray:
+    """σ_f of eq. 12 (mN) from the conditional covariance, at least ``floor`` (``evaluate.force_floor``):
+    forces the demonstrations held exactly (zero in free air) would give σ ≈ 0, and eq. 14 would drop
+    the stiffness on noise."""
+    return np.maximum(np.sqrt(np.clip(np.diag(cov), 0.0, None)), floor)
+
+
+def force_references(action, method, x, f, floor: float, leaving: bool = False) -> tuple[np.ndarray, ...]:
+    """One step of a force constrained action (Algorithm 2, eq. 12-14) from its state ``x`` = ξm − ξm*
+    (µm) and the measured force ``f`` (mN): the DS's next state, Γ (``method``'s factor, from the
+    force error now), the desired force sent for the next step and its σ_f. The desired forces are
+    the coupled inference's; for an action that leaves its start contact (``leaving``, see ``starts_leaving``),
+    no more than the preload left (``released_preload``)."""
+    x_next = action.seds.step(x[None])[0]
+    f_now, cov = action.coupled.infer(x, return_cov=True)
+    f_ref, cov_next = action.coupled.infer(x_next, return_cov=True)
+    if leaving:
+        f_now, f_ref = released_preload(f_now, f), released_preload(f_ref, f)
+    gamma = method.factor(x, f, f_now, force_sigma(cov, floor))
+    return x_next, gamma, f_ref, force_sigma(cov_next, floor)
+
+
+def starts_leaving(action, floor: float) -> bool:
+    """Whether the learned action starts in a contact its motion leaves (``leaves_contact``), judged
+    at its start state ξm = 0 (x = −ξm*): the DS's first step against the desired force there."""
+    x0 = -np.asarray(action.target, float)
+    return leaves_contact(action.seds.step(x0[None])[0] - x0, action.coupled.infer(x0), floor)
 
 
 class SkillExecutor:
@@ -186,13 +215,12 @@ class SkillExecutor:
         method = modulation(ev.stiffness_method, action)
         tare = self.tare
         start, target, ref, previous = encoders(m) * 1e3, np.asarray(action.target), {}, None  # µm
+        leaving = starts_leaving(action, ev.force_floor)  # a move-out: its start preload is not pressed for
         for t in range(ev.max_steps):
             xi_m, f = encoders(m) * 1e3 - start, world_force(cell, tare) * 1e3  # µm, mN
             x = xi_m - target
-            f_now, cov = action.coupled.infer(x, return_cov=True)
-            gamma = method.factor(x, f, f_now, self._sigma(cov))  # from the force error now
+            x_next, gamma, f_ref, sigma_next = force_references(action, method, x, f, ev.force_floor, leaving)
             log.state({"m": (start + xi_m) * 1e-6, "f": f * 1e-3}, gamma=gamma.tolist(), **ref)
-            x_next = action.seds.step(x[None])[0]
             # done when the DS has converged, or the motion has come to rest against its constraint: in
             # contact, the force opposing the DS step (a needle on the module's top; not a needle
             # lifting off it, which the contact force pushes the DS's way)
@@ -201,18 +229,12 @@ class SkillExecutor:
             if np.linalg.norm(x_next - x) < ev.stop_threshold_um or (resting and against):
                 return {"ok": True, "steps": t, "final_um": xi_m.tolist(), "force_mN": f.tolist()}
             previous = xi_m
-            f_ref, cov_next = action.coupled.infer(x_next, return_cov=True)
             command = start + compliant_step(xi_m, x_next + target, f, f_ref, gamma, ev.stiffness)  # µm
             ref = {"ref_m": ((start + x_next + target) * 1e-6).tolist(), "ref_f": (f_ref * 1e-3).tolist(),
-                   "sigma_f": (self._sigma(cov_next) * 1e-3).tolist()}
+                   "sigma_f": (sigma_next * 1e-3).tolist()}
             m.move(**dict(zip("xyz", command * 1e-3)))  # absolute: the stage goes where eq. 13 says
             self._wait(tick, (mover,))
         return {"ok": False, "steps": ev.max_steps, "error": f"not converged in {ev.max_steps} steps"}
-
-    def _sigma(self, cov) -> np.ndarray:
-        """σ_f of eq. 12 (mN), at least ``evaluate.force_floor``: forces the demonstrations held
-        exactly (zero in free air) would give σ ≈ 0, and eq. 14 would drop the stiffness on noise."""
-        return np.maximum(np.sqrt(np.clip(np.diag(cov), 0.0, None)), self.ev.force_floor)
 
     # -- grip and glue -------------------------------------------------------------------------
     def _grip_action(self, action, log, tick) -> dict:
