@@ -8,6 +8,22 @@ defaults:
   - override /demo: precision
 
 name: precision_align
+cell:
+  manipulators:  # the stages eq. 13 commands (m1: the sleeve, m2: the needle) far stiffer than its
+    # Λ = 10 mN/µm, as the paper's and the insertion study's: 200 mN/µm, so 100 mN deflects them half
+    # their 1 µm resolution. At the cell's 10 mN/µm a contact force f deflected them f/10 µm, the encoders read
+    # that as position and eq. 13's absolute command from it moved on by 1 µm a step (README, the
+    # precision_align "Measured"); the z carriages heavy enough for that spring at dt 1 ms (√(k/m)·dt = 0.63)
+    m1:
+      axes:
+        x: {stiffness: 2.0e5}
+        y: {stiffness: 2.0e5}
+        z: {stiffness: 2.0e5, mass: 0.5}
+    m2:
+      axes:
+        x: {stiffness: 2.0e5}
+        y: {stiffness: 2.0e5}
+        z: {stiffness: 2.0e5, mass: 0.5}
 demos: 14
 record:
   rates: {state: 50.0, wrench: 250.0}
