@@ -105,6 +105,8 @@ class CameraConfig:
     #                  position/target/up are in that frame; "" = fixed in the world
     lights: list[str] = field(default_factory=list)  # the cell lights that illuminate it ([] = all)
     mirror: bool = False  # image flipped left-right (seen through a prism or mirror)
+    supersample: int = 1  # antialiasing: rendered at this many times the size and area-averaged down
+    #                      (TinyRenderer does not antialias: 1 = edges quantized to whole pixels)
     # depth of field (microscopes): sharp within depth_of_field / 2 of focus_distance (mm in front
     # of the lens, along the optical axis), Gaussian blur of blur_per_mm px sigma per mm beyond it
     focus_distance: float = 0.0  # 0 = everything sharp (no defocus blur)

@@ -129,6 +129,7 @@ def test_reset_is_deterministic(config):
     ("cell.parts.hole.segments=2", "cell.parts.hole.segments"),
     ("cell.manipulators.gantry.axes.z.type=linear", "cell.manipulators.gantry.axes.z.type"),
     ("cell.cameras.closeup.encoding=bmp", "cell.cameras.closeup.encoding"),
+    ("cell.cameras.closeup.supersample=0", "cell.cameras.closeup.supersample"),
     ("physics.dt=0.5", "physics.dt"),
 ])
 def test_bad_module_config_names_the_key(config, override, key):
@@ -136,6 +137,22 @@ def test_bad_module_config_names_the_key(config, override, key):
     with pytest.raises(ConfigError) as err:
         Cell(cfg.physics, cfg.cell).close()
     assert str(err.value).startswith(key) and "expected" in str(err.value)
+
+
+def test_a_supersampled_camera_antialiases_its_edges(config):
+    """supersample=3 renders 3x as large and averages each pixel's 9 samples: the same image size and
+    mean, edges with intermediate grey levels where a 1x render has only the two sides' levels."""
+    levels = {}
+    for k in (1, 3):
+        cfg = config(f"cell.cameras.closeup.supersample={k}")
+        with Cell(cfg.physics, cfg.cell, seed=0) as cell:
+            img = cell.cameras["closeup"].render(cell.lights).astype(int)
+        assert img.shape == (cfg.cell.cameras.closeup.height, cfg.cell.cameras.closeup.width, 3)
+        gray = img.mean(axis=2)
+        steps = np.abs(np.diff(gray, axis=1))
+        levels[k] = (gray.mean(), np.count_nonzero((steps > 2) & (steps < 0.5 * steps.max())))
+    assert levels[3][0] == pytest.approx(levels[1][0], rel=0.03)
+    assert levels[3][1] > 1.5 * levels[1][1]  # more partial steps across edges
 
 
 def test_bad_config_type_names_the_key(config):

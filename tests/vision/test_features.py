@@ -19,7 +19,7 @@ from workbench.vision import features as F
 from workbench.vision import objects
 
 VIEWS = ("side", "mid")
-OBJECTS = (("sleeve", "bottom", (190, 100)), ("cavity", "top", (170, 100)))  # part, end, ROI size
+OBJECTS = (("sleeve", "bottom"), ("cavity", "top"))  # part, end
 BACKLIGHTS = ("back_side", "back_mid")
 # random poses: sleeve offsets (m1 x, y) x in -1.5..+1.1 mm (gripper 1's palm, 1.8 mm from the
 # sleeve's axis, stays 0.2 mm clear of the glue needle at x = +3.3 mm), y within +-1.5 mm; gap
@@ -43,8 +43,8 @@ LIGHT_TOLERANCE = {(0.4, "sleeve"): (0.2, 0.4, 0.2), (0.4, "cavity"): (0.2, 0.4,
                    (1.6, "sleeve"): (0.4, 0.4, 0.4), (1.6, "cavity"): (0.4, 7.0, 0.4)}
 
 
-def precision_cell() -> Cell:
-    cfg = make_config("cell=precision")
+def precision_cell(*overrides: str) -> Cell:
+    cfg = make_config("cell=precision", *overrides)
     cell = Cell(cfg.physics, cfg.cell, seed=0)
     cell.settle(0.5)
     return cell
@@ -77,16 +77,24 @@ def random_pose(rng: np.random.Generator) -> tuple[float, float, float, float, f
 
 
 def measure(cell: Cell, images: dict, rng: np.random.Generator | None = None, guess_px: float = 4.0):
-    """{(view, part): (extracted Feature or None, truth Feature with RENDER_OFFSET added)}; each
-    ROI from a Tracker started at the truth displaced by up to ``guess_px`` (a nominal-pose guess)."""
+    """{(view, part): (extracted Feature or None, truth Feature with RENDER_OFFSET added)}, as the
+    two-view tracking finds them (``workbench.vision.objects``: the end faces' centres, each ROI's
+    margin half way to the other object's end), each tracker started at the truth's silhouette end
+    displaced by up to ``guess_px`` (a nominal-pose guess)."""
     out = {}
     for view in VIEWS:
         cam = cell.cameras[view]
-        for part, end, size in OBJECTS:
-            gt = F.ground_truth(cam, cell.parts[part], end)
-            gt = F.Feature(gt.u + F.RENDER_OFFSET[0], gt.v + F.RENDER_OFFSET[1], gt.theta, width=gt.width)
+        trackers, truths = [], []
+        for part, end in OBJECTS:
+            gt = objects.truth(cam, cell.parts[part], end)
+            tracker = objects.tracker(cam, cell.parts[part], end)
             d = rng.uniform(-guess_px, guess_px, 2) if rng is not None else (0.0, 0.0)
-            tracker = F.Tracker(end, size, start=(gt.u + d[0], gt.v + d[1]))
+            tracker.reset((gt.end_point[0] + d[0], gt.end_point[1] + d[1]))
+            trackers.append(tracker)
+            truths.append(F.Feature(gt.u + F.RENDER_OFFSET[0], gt.v + F.RENDER_OFFSET[1], gt.theta, width=gt.width))
+        half = (trackers[1].centre[1] - trackers[0].centre[1]) / 2
+        for (part, _), tracker, gt in zip(OBJECTS, trackers, truths):
+            tracker.margin = int(np.clip(half, 3, tracker.size[1] // 3))
             out[view, part] = (tracker.update(images[view]), gt)
     return out
 
@@ -104,14 +112,14 @@ def wait(cell: Cell, *manipulators: str, what: str = "") -> None:
     raise AssertionError(f"{', '.join(manipulators)} did not settle {what}")
 
 
-def glue_cell() -> Cell:
+def glue_cell(*overrides: str) -> Cell:
     """The precision cell as the glue sub-skill finds it: the sleeve inserted on the cavity down to
     0.05 mm above manipulator 3's plate, released, gripper 1 lifted 12 mm. Manipulators 1 and 2
     move 10x faster than configured (only to save simulated time; the insertion itself runs at the
     configured 2 mm/s)."""
     fast = [f"cell.manipulators.{m}.axes.{a}.{key}={value}" for m in ("m1", "m2") for a in "xyz"
             for key, value in (("max_velocity", 20), ("max_acceleration", 400))]
-    cfg = make_config("cell=precision", *fast)
+    cfg = make_config("cell=precision", *fast, *overrides)
     cell = Cell(cfg.physics, cfg.cell, seed=0)
     cell.settle(0.5)
     sleeve, cavity, m1 = cell.parts["sleeve"], cell.parts["cavity"], cell.manipulators["m1"]
@@ -153,13 +161,13 @@ def measure_needle(cell: Cell, images: dict, rng: np.random.Generator | None = N
     out = {}
     for view in VIEWS:
         cam = cell.cameras[view]
-        gt = F.ground_truth(cam, cell.parts["needle"], "bottom")
-        top = F.ground_truth(cam, cell.parts["sleeve"], "top")
+        gt = objects.truth(cam, cell.parts["needle"], "bottom")
+        top = objects.truth(cam, cell.parts["sleeve"], "top").end_point
         gt = F.Feature(gt.u + F.RENDER_OFFSET[0], gt.v + F.RENDER_OFFSET[1], gt.theta, width=gt.width)
         tracker = objects.tracker(cam, cell.parts["needle"], "bottom")
         d = rng.uniform(-guess_px, guess_px, 2) if rng is not None else (0.0, 0.0)
         tracker.reset((gt.u + d[0], gt.v + d[1]))
-        tracker.margin = int(np.clip((top.v - gt.v) / 2, 3, tracker.size[1] // 3))
+        tracker.margin = int(np.clip((top[1] - gt.v) / 2, 3, tracker.size[1] // 3))
         out[view] = (tracker.update(images[view]), gt)
     return out
 
@@ -302,9 +310,11 @@ def test_needle_tip_over_the_sleeve_rim(glue):
 # -- on synthetic images -----------------------------------------------------------------------
 
 def synthetic(theta_deg: float, end: str, width: float = 100.0, level=(60.0, 220.0), blur: float = 2.0,
-              size=(320, 240), tip=(160.3, 120.7), ss: int = 8):
+              size=(320, 240), tip=(160.3, 120.7), ss: int = 8, rim: float = 0.0):
     """A dark bar (an object's silhouette) on a bright field, supersampled: axis at θ, its end's
-    midpoint at ``tip``, the object lying away from the end."""
+    midpoint at ``tip``, the object lying away from the end; ``rim`` > 0: the end is half an ellipse
+    (semi-axes width / 2 across, ``rim`` px along the axis) centred on ``tip``, as a cylinder's end
+    rim seen from above."""
     w, h = size
     yy, xx = np.mgrid[:h * ss, :w * ss]
     px, py = (xx + 0.5) / ss, (yy + 0.5) / ss
@@ -313,7 +323,7 @@ def synthetic(theta_deg: float, end: str, width: float = 100.0, level=(60.0, 220
     inward = up if end == "bottom" else -up
     along = (px - tip[0]) * inward[0] + (py - tip[1]) * inward[1]
     across = (px - tip[0]) * inward[1] - (py - tip[1]) * inward[0]
-    inside = (along >= 0) & (np.abs(across) <= width / 2)
+    inside = (along >= -rim * np.sqrt(np.clip(1.0 - (2.0 * across / width) ** 2, 0.0, None))) & (np.abs(across) <= width / 2)
     img = np.where(inside, level[0], level[1]).astype(np.float32)
     img = cv2.resize(img, (w, h), interpolation=cv2.INTER_AREA)
     if blur > 0:
@@ -337,6 +347,27 @@ def test_synthetic_bar(end, theta):
     # the same at another light level and from an RGB image
     g = F.extract(np.dstack([(img * 0.4).astype(np.uint8)] * 3), roi, end)
     assert np.allclose(g.as_array(), f.as_array(), atol=0.1)
+
+
+@pytest.mark.parametrize("end", F.ENDS)
+@pytest.mark.parametrize("theta", [86.0, 90.0])
+def test_the_rim_centre_of_an_elliptic_end(end, theta):
+    """An end seen from 10° above (a rim ellipse 0.17 as deep as it is wide): ``point="centre"``
+    finds the ellipse's centre, the silhouette's end is the feature's ``silhouette``, and the default
+    point is that silhouette's end."""
+    tip, rim = (160.3, 120.7), 0.17 * 50.0
+    img = synthetic(theta, end, tip=tip, rim=rim)
+    roi = (tip[0] - 80, tip[1] - 90, tip[0] + 80, tip[1] + 22) if end == "bottom" else \
+        (tip[0] - 80, tip[1] - 22, tip[0] + 80, tip[1] + 90)
+    f = F.extract(img, roi, end, point="centre", end_span=0.8)
+    out = np.array([math.cos(math.radians(theta)), -math.sin(math.radians(theta))]) * (1 if end == "top" else -1)
+    vertex = np.asarray(tip) + rim * out
+    assert f.u == pytest.approx(tip[0], abs=0.2) and f.v == pytest.approx(tip[1], abs=0.2)
+    assert np.allclose(f.end_point, vertex, atol=0.3)
+    silhouette = F.extract(img, roi, end)
+    assert silhouette.silhouette is None and np.allclose(silhouette.end_point, vertex, atol=0.3)
+    with pytest.raises(ValueError, match="point"):
+        F.extract(img, roi, end, point="middle")
 
 
 def test_none_without_an_object_or_contrast():

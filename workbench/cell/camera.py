@@ -35,6 +35,8 @@ class Camera:
             raise ConfigError(f"{key}.renderer", f"got {cfg.renderer!r}, expected tiny or egl")
         if cfg.width <= 0 or cfg.height <= 0:
             raise ConfigError(f"{key}.width", "expected a positive image size")
+        if cfg.supersample < 1:
+            raise ConfigError(f"{key}.supersample", f"got {cfg.supersample}, expected an integer >= 1")
         self.client, self.name, self.cfg, self.rng = client, name, cfg, rng
         self.width, self.height = cfg.width, cfg.height
         fy = cfg.height / 2 / math.tan(math.radians(cfg.fov_y) / 2)
@@ -102,12 +104,17 @@ class Camera:
         shading = combine_lights(lights)
         if shading["lightDiffuseCoeff"] + shading["lightAmbientCoeff"] == 0:  # no light: a black image
             return np.zeros((self.height, self.width, 3), np.uint8)
-        _, _, rgba, depth, _ = p.getCameraImage(self.width, self.height, self.view, self.proj,
+        k = self.cfg.supersample
+        _, _, rgba, depth, _ = p.getCameraImage(k * self.width, k * self.height, self.view, self.proj,
                                                 renderer=self.renderer, shadow=0, **shading,
                                                 physicsClientId=self.client)
-        img = np.asarray(rgba, dtype=np.uint8).reshape(self.height, self.width, 4)[:, :, :3]
+        img = np.asarray(rgba, dtype=np.uint8).reshape(k * self.height, k * self.width, 4)[:, :, :3]
+        depth = np.asarray(depth, np.float32).reshape(k * self.height, k * self.width)
+        if k > 1:  # each pixel the mean of its k x k samples
+            img = cv2.resize(img, (self.width, self.height), interpolation=cv2.INTER_AREA)
+            depth = cv2.resize(depth, (self.width, self.height), interpolation=cv2.INTER_AREA)
         if self.cfg.focus_distance > 0 and self.cfg.blur_per_mm > 0:
-            img = self._defocus(img, np.asarray(depth, np.float32).reshape(self.height, self.width))
+            img = self._defocus(img, depth)
         if self.renderer != p.ER_TINY_RENDERER:  # the OpenGL path ignores light parameters
             img = np.clip(img * min(1.0, shading["lightDiffuseCoeff"] + shading["lightAmbientCoeff"]), 0, 255)
         if self.cfg.mirror:

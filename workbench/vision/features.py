@@ -80,6 +80,12 @@ class Feature:
     width: float = 0.0
     edges_used: tuple[int, int, int] = (0, 0, 0)
     residual: float = 0.0
+    silhouette: tuple[float, float] | None = None  # the silhouette's end (u, v) px, where not (u, v)
+
+    @property
+    def end_point(self) -> tuple[float, float]:
+        """Where the silhouette ends (u, v) px: the feature itself, or its ``silhouette`` point."""
+        return self.silhouette if self.silhouette is not None else (self.u, self.v)
 
     def as_array(self) -> np.ndarray:
         """[u, v, θ] (px, px, deg)."""
@@ -157,8 +163,22 @@ def _edge(profile: np.ndarray, coarse: int, inside: int, bg: float, reach: int, 
     return float(pos[np.argmin(np.abs(pos - near))])
 
 
+def _rim_centre(s: np.ndarray, t: np.ndarray, rho: float) -> float:
+    """Where (along the axis, t) the centre of the end's rim ellipse lies, from end edge points
+    (s across the axis, t along it towards the end) and the rim's projected half-width ``rho`` (px):
+    t = t_c + b sqrt(1 - (s/ρ)²), linear least squares in (t_c, b), b >= 0. In a level view b ≈ 0
+    and t_c is the silhouette's end."""
+    arc = np.sqrt(np.clip(1.0 - (s / rho) ** 2, 0.0, None))
+    (tc, b), *_ = np.linalg.lstsq(np.c_[np.ones_like(arc), arc], t, rcond=None)
+    return float(tc) if b > 0 else float(np.mean(t))
+
+
+POINTS = ("silhouette", "centre")
+
+
 def extract(image, roi, end: str, *, min_contrast: float = 20.0, side_band=(0.2, 1.5),
-            end_span: float = 0.5, width_tolerance: float = 0.04, min_points: int = 8):
+            end_span: float = 0.5, width_tolerance: float = 0.04, min_points: int = 8,
+            point: str = "silhouette", rim_ratio: float = 1.0):
     """The feature of the object whose ``end`` ("bottom" or "top") is in ``roi`` = (u0, v0, u1, v1)
     px (clipped to the image), or None: no object, contrast (background minus object gray level)
     below ``min_contrast`` (e.g. the lights off), or too few edge points for a fit.
@@ -169,8 +189,14 @@ def extract(image, roi, end: str, *, min_contrast: float = 20.0, side_band=(0.2,
     ``side_band``: the side edges are used from side_band[0] to side_band[1] object widths from
     the end, stopping where the dark blob's width departs from its width near the end by more than
     ``width_tolerance`` (a fraction of the width: the gripper's fingers). ``end_span``: the end
-    edge is used across the central ±end_span half-widths of the object."""
+    edge is used across the central ±end_span half-widths of the object. ``point``: "silhouette"
+    (the silhouette's end on the axis) or "centre" (the end face's centre: the centre of the rim
+    ellipse fitted to the end edge, ``_rim_centre``, the rim's half-width being ``rim_ratio`` of the object's: less than 1 for a
+    chamfered end, whose face rim ends the silhouette; the silhouette's end is then the feature's
+    ``silhouette``). Two views see the same object point at the centre, whatever their elevation."""
     _check_end(end)
+    if point not in POINTS:
+        raise ValueError(f"point: got {point!r}, expected one of {POINTS}")
     gray = to_gray(image)
     H, W = gray.shape
     u0, v0, u1, v1 = (int(round(float(x))) for x in roi)
@@ -270,17 +296,19 @@ def extract(image, roi, end: str, *, min_contrast: float = 20.0, side_band=(0.2,
         return None
     coef, ke = fe
     c0 = float(coef[-1])
-    pe = p0 + c0 * a
     res = np.concatenate([(lu - (ml * vr + ql))[kl], (ru - (mr * vr + qr))[kr], (t - np.polyval(coef, s))[ke]])
+    centre = _rim_centre(s[ke], t[ke], rim_ratio * half) if point == "centre" else c0
 
-    # back to image pixels
-    if end == "top":
-        u, v, direction = u0 + pe[0], v1 - pe[1], (a[0], -a[1])
-    else:
-        u, v, direction = u0 + pe[0], v0 + pe[1], (a[0], a[1])
+    def to_image(c):  # a point c px along the axis from p0, in image pixels
+        pe = p0 + c * a
+        return (u0 + pe[0], v1 - pe[1]) if end == "top" else (u0 + pe[0], v0 + pe[1])
+
+    (u, v), tip = to_image(centre), to_image(c0)
+    direction = (a[0], -a[1]) if end == "top" else (a[0], a[1])
     return Feature(float(u), float(v), fold_theta(direction), contrast=float(contrast), width=float(2.0 * half),
                    edges_used=(int(kl.sum()), int(kr.sum()), int(ke.sum())),
-                   residual=float(np.sqrt(np.mean(res ** 2))))
+                   residual=float(np.sqrt(np.mean(res ** 2))),
+                   silhouette=(float(tip[0]), float(tip[1])) if point == "centre" else None)
 
 
 def end_geometry(part, end: str):
@@ -307,7 +335,7 @@ def end_geometry(part, end: str):
     return centre, out, circles, R
 
 
-def ground_truth(camera, part, end: str, samples: int = 720) -> Feature:
+def ground_truth(camera, part, end: str, samples: int = 720, point: str = "silhouette") -> Feature:
     """The true feature of a cylindrical ``part`` (a ``workbench.cell.cell.Part``) in ``camera``.
 
     θ: from the projected axis (the two end face centres). End midpoint: the end's outer rim
@@ -321,10 +349,14 @@ def ground_truth(camera, part, end: str, samples: int = 720) -> Feature:
     rim's furthest point, above it: the silhouette's end, not the projected face centre. (Not the
     rim's extreme along the axis direction: for a nearly flat ellipse under perspective that point
     slides along it.) ``contrast`` is 0 and ``width`` the projected rim's extent across the axis.
+    ``point="centre"``: the projection of the centre of the rim circle that ends the silhouette
+    (the end face's centre; ``silhouette`` holds the silhouette's end), as ``extract`` measures it.
 
     The renderer (PyBullet's TinyRenderer) draws about (+0.5, -0.5) px off ``Camera.project``
     (see ``workbench.vision.template``); this function does not add that offset."""
     _check_end(end)
+    if point not in POINTS:
+        raise ValueError(f"point: got {point!r}, expected one of {POINTS}")
     centre, out, circles, R = end_geometry(part, end)
     other = centre - part.spec.extra["height"] * out
     c_px, o_px = camera.project(np.array([centre, other]))
@@ -332,7 +364,7 @@ def ground_truth(camera, part, end: str, samples: int = 720) -> Feature:
     across = np.array([d[1], -d[0]])
     phi = np.linspace(0.0, 2 * math.pi, samples, endpoint=False)
     ex, ey = R[:, 0], R[:, 1]
-    best, extent = None, 0.0
+    best, extent, rim_centre = None, 0.0, centre
     for cc, r in circles:
         px = camera.project(cc + r * (np.outer(np.cos(phi), ex) + np.outer(np.sin(phi), ey))) - c_px
         s, t = px @ across, px @ d
@@ -343,11 +375,14 @@ def ground_truth(camera, part, end: str, samples: int = 720) -> Feature:
             f = s[i] / (s[i] - s2[i])
             ti = t[i] + f * (t2[i] - t[i])
             if best is None or ti > best:
-                best = ti
+                best, rim_centre = ti, cc
     if best is None:  # cannot happen for a rim around the axis; keep the face centre
         best = 0.0
-    point = c_px + best * d
-    return Feature(float(point[0]), float(point[1]), fold_theta(d), width=extent)
+    tip = c_px + best * d
+    if point == "silhouette":
+        return Feature(float(tip[0]), float(tip[1]), fold_theta(d), width=extent)
+    u, v = camera.project(np.array([rim_centre]))[0]
+    return Feature(float(u), float(v), fold_theta(d), width=extent, silhouette=(float(tip[0]), float(tip[1])))
 
 
 class Tracker:
@@ -386,5 +421,5 @@ class Tracker:
     def update(self, image) -> Feature | None:
         feature = extract(image, self.roi, self.end, **self.options)
         if feature is not None:
-            self.centre, self.last = (feature.u, feature.v), feature
+            self.centre, self.last = feature.end_point, feature
         return feature

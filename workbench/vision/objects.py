@@ -2,27 +2,46 @@
 image 1 (side view) and image 2 (mid view), as the variables Ip1, Id1, Ip2, Id2.
 
 Object 1's feature is its lower end (the sleeve's, the needle's tip), object 2's its upper end
-(the cavity's, the sleeve's top once it is the module). The trackers start where the calibrated
-cameras project the objects' nominal poses.
+(the cavity's, the sleeve's top once it is the module): the end face's centre, the same object point
+in both views whatever their elevation, so the state's positions obey the epipolar constraint (10).
+In a level view that is the silhouette's end; a view from above sees the end's rim as half an ellipse
+below (or above) the centre, and where it is ``RIM_PX`` deep or more the centre is fitted
+(``point="centre"`` of ``workbench.vision.features.extract``). A thin object (under ``THIN_PX``: the
+needle, 16 px wide) keeps its silhouette's end: its rim is too small to fit under the blur. The trackers start where the
+calibrated cameras project the objects' nominal poses.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from workbench.vision.features import Tracker, ground_truth
+from workbench.vision.features import Tracker, end_geometry, ground_truth
 
 ENDS = ("bottom", "top")  # object 1, object 2
+THIN_PX = 30.0  # px: objects narrower than this are thin (fewer end edge points)
+RIM_PX = 2.0  # px: an end whose rim ellipse is at least this deep in a view is found by its centre
 
 
+def truth(camera, part, end: str):
+    """The feature ``tracker`` measures, from the part's pose (``features.ground_truth``): the end
+    face's centre where the view sees the end's rim as an ellipse at least ``RIM_PX`` deep (a view
+    from above, a tilted part), else the silhouette's end (in a level view the same point, within
+    the ellipse's depth)."""
+    centre = ground_truth(camera, part, end, point="centre")
+    deep = np.hypot(*np.subtract(centre.end_point, (centre.u, centre.v))) >= RIM_PX and centre.width >= THIN_PX
+    return centre if deep else ground_truth(camera, part, end)
 def tracker(camera, part, end: str) -> Tracker:
     """A tracker of a part's end, its ROI holding the end, its sides and some background, started at
     the projection of the part's pose; a thin object (a needle) uses more of its end edge."""
-    gt = ground_truth(camera, part, end)
+    gt = truth(camera, part, end)
     width = max(gt.width, 8.0)
-    thin = {"end_span": 0.8, "min_points": 5} if width < 30 else {}
+    radii = [r for _, r in end_geometry(part, end)[2]]  # the end face's rim first (a chamfer's is smaller)
+    if gt.silhouette is not None:
+        options = {"point": "centre", "rim_ratio": radii[0] / max(radii), "end_span": 0.8}
+    else:
+        options = {"min_points": 5, "end_span": 0.8} if width < THIN_PX else {}
     return Tracker(end, (int(1.15 * width + 24), int(min(1.2 * width + 40, camera.height))),
-                   start=gt.as_array()[:2], margin=6, **thin)
+                   start=gt.end_point, margin=6, **options)
 
 
 class TwoViews:
@@ -55,6 +74,6 @@ class TwoViews:
 
     def truth(self, part1, part2) -> dict:
         """The same variables from the parts' poses (``features.ground_truth``)."""
-        feats = [[ground_truth(cam, part, end) for part, end in zip((part1, part2), ENDS)] for cam in self.cameras]
+        feats = [[truth(cam, part, end) for part, end in zip((part1, part2), ENDS)] for cam in self.cameras]
         return {**{f"Ip{k + 1}": [c for view in feats for c in (view[k].u, view[k].v)] for k in (0, 1)},
                 **{f"Id{k + 1}": [view[k].theta for view in feats] for k in (0, 1)}}

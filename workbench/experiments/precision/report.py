@@ -32,7 +32,9 @@ from workbench.vision.frames import EpipolarState
 
 VIEWS = ("side", "mid")
 IMAGE = "image_feature_guided"
-QUANTITIES = (("position_px", "position error [px]"), ("direction_deg", "direction error [°]"))
+QUANTITIES = (("position_px", "position error [px]"), ("position_um", "position error [µm]"),
+              ("direction_deg", "direction error [°]"))
+UNITS = {"position_px": "position [px]", "position_um": "position [µm]", "direction_deg": "direction [°]"}
 FIGURES = ("rms", "max", "final")
 ROLLOUT_STEPS = 500  # SEDS rollouts (dt = 1, the stepping mode) run this long at most
 RANDOM_STARTS = 20  # Fig. 8b
@@ -442,20 +444,27 @@ def fig9_blocks(run_dir: Path, ev: dict, actions: list, settings: dict) -> list[
 
 
 # -- 5. Table I and the outcomes ---------------------------------------------------------------
+def paper_cell(value) -> str:
+    """A paper's Table I figure: a number, or a [low, high] range (its µm: the magnification is not given)."""
+    if isinstance(value, (list, tuple)):
+        return f"{value[0]:.1f}–{value[1]:.1f}"
+    return num(value, 2, finite=True)
+
+
 def table1_rows(table: dict, paper: dict | None, label: str) -> list[list[str]]:
     rows = []
     for view in VIEWS:
         if view not in table:
             continue
-        rows.append([view, label, *[mean_std_cell(table[view][q][f], 2) for q, _ in QUANTITIES for f in FIGURES]])
+        rows.append([view, label, *[mean_std_cell(table[view][q][f], 2) if q in table[view] else "–"
+                                    for q, _ in QUANTITIES for f in FIGURES]])
         if paper and view in paper:
-            rows.append(["", "paper", *[num(paper[view][q][f], 2, finite=True)
+            rows.append(["", "paper", *[paper_cell(paper[view][q][f]) if q in paper[view] else "–"
                                         for q, _ in QUANTITIES for f in FIGURES]])
     return rows
 
 
-TABLE1_COLUMNS = ["view", "", *[f"{'position [px]' if q == 'position_px' else 'direction [°]'} {f}"
-                                for q, _ in QUANTITIES for f in FIGURES]]
+TABLE1_COLUMNS = ["view", "", *[f"{UNITS[q]} {f}" for q, _ in QUANTITIES for f in FIGURES]]
 
 
 def table1_blocks(ev: dict) -> list[Block]:
@@ -466,19 +475,24 @@ def table1_blocks(ev: dict) -> list[Block]:
     if not t1:
         blocks.append(Para("No Table I: no execution recorded."))
     else:
-        blocks += [Para(f"Per view, the distance between object 1's position reference (sent at step t) and its "
-                        f"position measured at step t + 1 (px), and likewise object 2's direction (°): RMS, "
+        blocks += [Para("Per view, the distance between object 1's position reference (sent at step t) and its "
+                        "position measured at step t + 1 (px, and µm at the object: px times the view's "
+                        "pixel size at the triangulated object point, "
+                        + ", ".join(f"{v} {t1['table'][v]['pixel_um']:.1f} µm" for v in VIEWS if "pixel_um" in t1["table"].get(v, {}))
+                        + "), and likewise object 2's direction (°): RMS, "
                         f"maximum and final value per execution, as mean ± std over the "
                         f"{plural(len(t1.get('runs', [])), 'execution')} ({ok} of {len(runs)} succeeded; failed ones "
                         "count up to where they stopped). "
-                        "Paper: one execution."),
+                        "Paper: one execution; its µm are a range, its pixels being 3.45 µm behind a 0.7-4.5x "
+                        "microscope whose setting for Table I is not given."),
                    Table(TABLE1_COLUMNS, table1_rows(t1["table"], t1.get("paper"),
                                                      f"ours (n = {len(t1.get('runs', []))})"))]
         per = []
         for i, r in enumerate(t1.get("runs", [])):
             for view in VIEWS:
                 per.append([str(i) if view == VIEWS[0] else "", view,
-                            *[num(r[view][q][f], 2, finite=True) for q, _ in QUANTITIES for f in FIGURES],
+                            *[num(r[view][q][f], 2, finite=True) if q in r[view] else "–"
+                              for q, _ in QUANTITIES for f in FIGURES],
                             str(r.get("steps", "-")) if view == VIEWS[0] else ""])
         if per:
             blocks += [Heading("Per execution", 3),
@@ -575,13 +589,15 @@ def sweep_blocks(groups: dict[str, list[Path]]) -> list[Block]:
         for k, view in enumerate(VIEWS):
             rows.append([(f"`{setting}`" if setting != "(all jobs)" else setting) if k == 0 else "",
                          str(len(evs)) if k == 0 else "", view,
-                         *[mean_std([e["table1"]["table"][view][q][f]["mean"] for e in evs], finite=True)
+                         *[mean_std([e["table1"]["table"][view][q][f]["mean"] for e in evs
+                                     if q in e["table1"]["table"][view]], finite=True)
                            for q, _ in QUANTITIES for f in FIGURES],
                          mean_std([100 * e.get("success_rate", 0.0) for e in evs], 0, finite=True) if k == 0 else ""])
     if paper:
         for k, view in enumerate(VIEWS):
             rows.append(["paper (Table I)" if k == 0 else "", "", view,
-                         *[num(paper[view][q][f], 2, finite=True) for q, _ in QUANTITIES for f in FIGURES], ""])
+                         *[paper_cell(paper[view][q][f]) if q in paper[view] else "–"
+                           for q, _ in QUANTITIES for f in FIGURES], ""])
     return [Heading("Table I over seeds"),
             Para("Pose alignment tracking errors: mean ± sample standard deviation over the jobs of each setting "
                  "(the swept overrides other than `seed`) that have a precision evaluation.json, of each job's "

@@ -1,8 +1,8 @@
 """`workbench evaluate` for seed 001 runs: execute the learned skill by Algorithm 2 (recorded like
 demonstrations, ``<run>/executions/exec_NN``) and measure, from those recordings, Table I: the
-visual controllers' tracking errors of the pose alignment per view (object 1's position in px,
-object 2's direction in deg: RMS, max, final), against the reference the action sent one step
-earlier."""
+visual controllers' tracking errors of the pose alignment per view (object 1's position in px and
+in µm at the object, object 2's direction in deg: RMS, max, final), against the reference the action
+sent one step earlier."""
 
 from __future__ import annotations
 
@@ -10,11 +10,14 @@ import json
 from pathlib import Path
 
 import numpy as np
+import scipy.linalg
 from omegaconf import OmegaConf
 from tqdm import tqdm
 
+from workbench.control.visual import triangulate
 from workbench.experiment import structured
 from workbench.experiments.precision.execution import executor_teacher
+from workbench.experiments.precision.segments import projections
 from workbench.record.reader import Recording
 from workbench.record.recorder import record_demo, stop_between_steps
 from workbench.record.rundir import RunDir
@@ -27,6 +30,19 @@ PAPER_TABLE1 = {"side": {"position_px": {"rms": 1.2, "max": 3.3, "final": 0.1},
                          "direction_deg": {"rms": 0.90, "max": 3.35, "final": 0.15}},
                 "mid": {"position_px": {"rms": 3.8, "max": 7.4, "final": 0.4},
                         "direction_deg": {"rms": 0.51, "max": 1.34, "final": 0.13}}}
+# the paper's object-space pixel: 3.45 µm sensor pixels behind 0.7-4.5x microscopes (section VII.A);
+# the magnification of Table I's run is not given, so its errors in µm are a range
+PAPER_PIXEL_UM = (3.45 / 4.5, 3.45 / 0.7)
+for _view in PAPER_TABLE1.values():
+    _view["position_um"] = {f: [v * PAPER_PIXEL_UM[0], v * PAPER_PIXEL_UM[1]] for f, v in _view["position_px"].items()}
+
+
+def pixel_um(P: np.ndarray, X: np.ndarray) -> float:
+    """Object-space size (µm) of a pixel of the camera with projection ``P`` (world mm -> px) at the
+    world point ``X`` (mm): depth / focal length."""
+    K = scipy.linalg.rq(P[:, :3])[0]  # P[:, :3] = K R
+    scale = abs(K[2, 2])  # P up to scale: K[2, 2] = 1 and |P[2, :3]| = 1 in a normalised P
+    return 1000.0 * abs(P[2] @ np.r_[X, 1.0]) / scale / (abs(K[1, 1]) / scale)
 
 
 def tracking_errors(recording, segment: int = 0) -> dict:
@@ -40,11 +56,16 @@ def tracking_errors(recording, segment: int = 0) -> dict:
                   key=lambda r: r["t"])
     tracked = [r for r in rows[1:] if "ref_Ip1" in r]  # each with the reference sent one step earlier
     out = {}
+    P = projections(recording, 0.0)  # the microscopes stand still during an execution
     for i, view in enumerate(VIEWS):
-        pos = [np.hypot(*(np.asarray(b["Ip1"][2 * i:2 * i + 2]) - np.asarray(b["ref_Ip1"][2 * i:2 * i + 2])))
-               for b in tracked]
+        pos = np.array([np.hypot(*(np.asarray(b["Ip1"][2 * i:2 * i + 2]) - np.asarray(b["ref_Ip1"][2 * i:2 * i + 2])))
+                        for b in tracked])
+        um = np.array([pixel_um(P[view], triangulate(P[VIEWS[0]], P[VIEWS[1]], b["Ip1"][:2], b["Ip1"][2:]))
+                       for b in tracked])
         ang = [abs(b["Id2"][i] - b["ref_Id2"][i]) for b in tracked]
-        out[view] = {name: _figures(values) for name, values in (("position_px", pos), ("direction_deg", ang))}
+        out[view] = {name: _figures(values) for name, values in
+                     (("position_px", pos), ("position_um", pos * um), ("direction_deg", ang))}
+        out[view]["pixel_um"] = float(um.mean()) if len(um) else float("nan")
     out["steps"] = len(rows)
     return out
 
@@ -77,7 +98,8 @@ def table1(runs: list[dict]) -> dict:
     out = {}
     for view in VIEWS:
         out[view] = {}
-        for q in ("position_px", "direction_deg"):
+        out[view]["pixel_um"] = float(np.nanmean([e[view]["pixel_um"] for e in per_run]))
+        for q in ("position_px", "position_um", "direction_deg"):
             out[view][q] = {f: {"mean": float(np.nanmean([e[view][q][f] for e in per_run])),
                                 "std": float(np.nanstd([e[view][q][f] for e in per_run]))}
                             for f in ("rms", "max", "final")}

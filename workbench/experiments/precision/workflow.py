@@ -38,7 +38,8 @@ def evaluate_run(run_dir: Path, job) -> Path:
         for view in VIEWS:
             row = result["table1"]["table"][view]
             print(f"  {view:5s} position px rms {row['position_px']['rms']['mean']:.2f} max "
-                  f"{row['position_px']['max']['mean']:.2f} final {row['position_px']['final']['mean']:.2f} | "
+                  f"{row['position_px']['max']['mean']:.2f} final {row['position_px']['final']['mean']:.2f} "
+                  f"({row['position_um']['rms']['mean']:.1f} µm rms at {row['pixel_um']:.1f} µm/px) | "
                   f"direction deg rms {row['direction_deg']['rms']['mean']:.3f} max "
                   f"{row['direction_deg']['max']['mean']:.3f} final {row['direction_deg']['final']['mean']:.3f}")
     return path
