@@ -96,10 +96,15 @@ def test_fig9_and_table1(report, precision_run):
     table1 = next(t for t in _tables(md) if t[0][:2] == ["view", ""])
     assert [r[:2] for r in table1[1:]] == [["side", "ours (n = 1)"], ["", "paper"], ["mid", "ours (n = 1)"],
                                           ["", "paper"]]
-    assert table1[2][2:] == ["1.20", "3.30", "0.10", "0.90", "3.35", "0.15"]
+    # the paper's px, its µm (a range: 3.45 µm pixels behind a 0.7-4.5x microscope), its degrees
+    assert table1[2][2:] == ["1.20", "3.30", "0.10", "0.9–5.9", "2.5–16.3", "0.1–0.5", "0.90", "3.35", "0.15"]
     side = ev["table1"]["table"]["side"]["position_px"]["rms"]["mean"]
     if np.isfinite(side):
         assert re.fullmatch(rf"{NUMBER} ± {NUMBER}", table1[1][2]) and table1[1][2].startswith(f"{side:.2f}")
+        # µm = px times the side view's object-space pixel (24 µm at 91 mm)
+        run = ev["table1"]["runs"][0]["side"]
+        assert run["pixel_um"] == pytest.approx(23.8, abs=0.5)
+        assert run["position_um"]["max"] == pytest.approx(run["position_px"]["max"] * run["pixel_um"], rel=0.02)
     outcomes = next(t for t in _tables(md) if t[0][:3] == ["run", "success", "outcome"])
     run = ev["executions"][0]
     assert outcomes[1][1] == ("yes" if run["success"] else "no") and outcomes[1][2] == run["outcome"]
