@@ -9,10 +9,12 @@
 # one pytest-xdist worker per core, each file's tests in one worker (the files with slow runs first).
 # `make test-fast`: the unit tests only (pytest -m "not slow"), one pytest-xdist worker per core, each
 # file's tests in one worker (its module fixtures made once).
+# `make bench`: set up .venv with the bench extra (cvxpy, for bench/seds_lasa.py) and run every benchmark.
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
+BENCH_STAMP := $(VENV)/.bench-installed
 
 .PHONY: demo reproduce test test-fast bench venv clean
 
@@ -21,6 +23,10 @@ $(STAMP): pyproject.toml
 	$(BIN)/pip install -q --upgrade pip
 	$(BIN)/pip install -q -e ".[test]"
 	touch $(STAMP)
+
+$(BENCH_STAMP): $(STAMP)
+	$(BIN)/pip install -q -e ".[test,bench]"
+	touch $(BENCH_STAMP)
 
 venv: $(STAMP)
 
@@ -38,11 +44,12 @@ test-fast: $(STAMP)
 	$(BIN)/lint-imports
 	$(BIN)/python -m pytest -q -m "not slow" -n auto --dist loadfile --no-loadscope-reorder
 
-bench: $(STAMP)
+bench: $(BENCH_STAMP)
 	$(BIN)/python bench/record_throughput.py
 	$(BIN)/python bench/amp_hmm.py
 	$(BIN)/python bench/part_bodies.py
 	$(BIN)/python bench/writer.py
+	$(BIN)/python bench/seds_lasa.py
 
 clean:
 	rm -rf recordings/*/ reports/*/ outputs multirun

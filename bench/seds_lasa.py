@@ -45,6 +45,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 import gmr  # noqa: E402,F401  (imported up front so that fit times do not include imports)
 import sklearn.mixture  # noqa: E402,F401
 
+from workbench.learn.lpvds import LPVDS  # noqa: E402
 from workbench.learn.seds import SEDS  # noqa: E402
 
 STEP = 10  # 1000 points -> 100
@@ -158,11 +159,63 @@ def evaluate(model, data, target, box, radius, rng_seed):
     return vrmse, float(np.mean(dtws)), float(np.mean(ends)), conv
 
 
+class CvxpyLPVDS(LPVDS):
+    """The convex LPV-DS baseline: the same position mixture as ``LPVDS`` (same EM, same seed),
+    the gains' constrained least squares solved by cvxpy (semidefinite constraints
+    A_k + A_k^T << -2 eps I, the default conic solver)."""
+
+    def _solve_gains(self, H, Xs, Vs):
+        import cvxpy as cp
+
+        n, K = H.shape
+        d = Xs.shape[1]
+        A = [cp.Variable((d, d)) for _ in range(K)]
+        pred = sum(cp.multiply(H[:, [k]], Xs @ A[k].T) for k in range(K))
+        obj = cp.sum_squares(pred - Vs) / n + (self.reg_A / K) * sum(cp.sum_squares(a) for a in A)
+        cons = [a + a.T << -2.0 * self.eps * np.eye(d) for a in A]
+        prob = cp.Problem(cp.Minimize(obj), cons)
+        prob.solve()
+        self.solver_ = prob.solver_stats.solver_name
+        ok = prob.status == cp.OPTIMAL
+        return np.array([a.value for a in A]), float(prob.value), int(prob.solver_stats.num_iters or 0), ok
+
+
+def have_cvxpy() -> bool:
+    try:
+        import cvxpy  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+NAN = (np.nan,) * 4
+METHODS = ("SEDS", "LPV-DS", "LPVDS", "GMR")
+
+
+def fit_and_evaluate(make, trajs, vels, data, target, box, args):
+    """(model, (vRMSE, DTW, end, conv), fit seconds) of one method on one motion."""
+    t0 = time.perf_counter()
+    model = make().fit(trajs, vels)
+    fit_s = time.perf_counter() - t0
+    return model, evaluate(model, data, target if target is not None else model.target_, box, args.radius,
+                           args.seed), fit_s
+
+
+def summary_line(name, R, T, stable, n):
+    conv_all = int(np.sum(R[:, 3] == 1.0))
+    return (f"{name:<7} median fit {np.median(T) * 1e3:7.1f} ms (max {T.max() * 1e3:6.1f}), mean vRMSE "
+            f"{R[:, 0].mean():6.2f}, mean DTW {R[:, 1].mean():6.2f}, stable {stable}/{n}, every random start "
+            f"converged in {conv_all}/{n} (mean {R[:, 3].mean():.1%})")
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--motions", default="", help="comma separated LASA names (default: all 30)")
     ap.add_argument("--components", type=int, default=6)
     ap.add_argument("--objective", default="mse", choices=["mse", "likelihood"])
+    ap.add_argument("--init", default=None, choices=["em", "lpvds"], help="SEDS init (default: SEDS's)")
+    ap.add_argument("--mixture-weight", type=float, default=None, help="SEDS mixture_weight (default: SEDS's)")
+    ap.add_argument("--max-iter", type=int, default=None, help="SEDS max_iter (default: SEDS's)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--radius", type=float, default=1.0, help="convergence radius (mm)")
     ap.add_argument("--no-baseline", action="store_true", help="skip the GMR baseline (columns nan)")
@@ -175,51 +228,75 @@ def main(argv=None):
         if bad:
             ap.error(f"--motions: unknown {bad}; known: {names}")
         names = want
+    cvx = have_cvxpy()
+    seds_kw = {k: v for k, v in (("init", args.init), ("mixture_weight", args.mixture_weight),
+                                  ("max_iter", args.max_iter)) if v is not None}
+    seds_params = SEDS(args.components, objective=args.objective, random_state=args.seed, **seds_kw).get_params()
 
-    hdr = (f"{'motion':<17}| {'SEDS vRMSE':>10} {'DTW':>6} {'end':>7} {'fit s':>6} {'iter':>4} "
-           f"{'conv':>6} {'stable':>6} | {'GMR vRMSE':>9} {'DTW':>6} {'end':>7} {'fit s':>6} {'conv':>6}")
-    print(f"LASA, K={args.components}, objective={args.objective}, seed={args.seed}, "
-          f"train demos 0-3, held out 4-6, 100 points/demo, conv radius {args.radius} mm")
+    K = args.components
+    print(f"LASA, K={K}, seed={args.seed}, train demos 0-3, held out 4-6, 100 points/demo, conv radius "
+          f"{args.radius} mm, 1 BLAS thread")
+    print("SEDS: " + ", ".join(f"{k}={seds_params[k]}" for k in ("objective", "init", "mixture_weight", "max_iter",
+                                                                 "tol", "eps", "reg_A")))
+    print(f"LPV-DS: the convex baseline (position GMM fixed, gains by cvxpy; eps={LPVDS().eps}, "
+          f"reg_A={LPVDS().reg_A} as SEDS); LPVDS: workbench.learn.lpvds (the same problem, numpy FISTA)")
+    if not cvx:
+        print("cvxpy is not installed (pip install -e '.[bench]'): the LPV-DS (cvxpy) baseline is skipped, "
+              "its columns are nan")
+    blocks = [m for m in METHODS if (m != "LPV-DS" or cvx) and (m != "GMR" or not args.no_baseline)]
+    hdr = f"{'motion':<17}" + "".join(f"| {m + ' vRMSE':>12} {'DTW':>6} {'fit ms':>7} {'conv':>6} " for m in blocks)
     print(hdr)
     print("-" * len(hdr))
-    rows = []
+    res = {m: [] for m in blocks}
+    stable = {m: 0 for m in blocks}
+    gaps, iters, solver = [], [], ""
     for name in names:
         data = getattr(ds, name)
         trajs = [d.pos.T[::STEP] for d in data.demos[:4]]
         vels = [d.vel.T[::STEP] for d in data.demos[:4]]
         allpos = np.concatenate([d.pos.T for d in data.demos])
         box = (allpos.min(0), allpos.max(0))
-        t0 = time.perf_counter()
-        seds = SEDS(args.components, objective=args.objective, random_state=args.seed).fit(trajs, vels)
-        t_seds = time.perf_counter() - t0
-        target = seds.target_
-        s = evaluate(seds, data, target, box, args.radius, args.seed)
-        stable = seds.is_stable()
-        if args.no_baseline:
-            g, t_gmr = (np.nan,) * 4, np.nan
-        else:
-            t0 = time.perf_counter()
-            gmr = GMRBaseline(args.components, args.seed).fit(trajs, vels)
-            t_gmr = time.perf_counter() - t0
-            g = evaluate(gmr, data, target, box, args.radius, args.seed)
-        rows.append((s, t_seds, stable, g, t_gmr, seds.n_iter_))
-        print(f"{name:<17}| {s[0]:>10.2f} {s[1]:>6.2f} {s[2]:>7.3f} {t_seds:>6.2f} {seds.n_iter_:>4d} "
-              f"{s[3]:>6.1%} {str(stable):>6} | {g[0]:>9.2f} {g[1]:>6.2f} {g[2]:>7.3f} {t_gmr:>6.2f} "
-              f"{g[3]:>6.1%}", flush=True)
+        makers = {"SEDS": lambda: SEDS(**seds_params),
+                  "LPV-DS": lambda: CvxpyLPVDS(K, random_state=args.seed),
+                  "LPVDS": lambda: LPVDS(K, random_state=args.seed),
+                  "GMR": lambda: GMRBaseline(K, args.seed)}
+        models, line, target = {}, f"{name:<17}", None
+        for m in blocks:
+            model, r, t = fit_and_evaluate(makers[m], trajs, vels, data, target, box, args)
+            target = model.target_ if target is None else target
+            models[m] = model
+            res[m].append((r, t))
+            if m != "GMR":
+                stable[m] += bool(model.is_stable())
+            line += f"| {r[0]:>12.2f} {r[1]:>6.2f} {t * 1e3:>7.1f} {r[3]:>6.1%} "
+        iters.append(models["SEDS"].n_iter_)
+        if cvx:
+            f_cvx = models["LPV-DS"].objective_value_
+            gaps.append((models["LPVDS"].objective_value_ - f_cvx) / abs(f_cvx))
+            solver = models["LPV-DS"].solver_
+        print(line, flush=True)
     print("-" * len(hdr))
-    S = np.array([r[0] for r in rows])
-    G = np.array([r[3] for r in rows])
-    ts = np.array([r[1] for r in rows])
-    tg = np.array([r[4] for r in rows])
-    it = np.array([r[5] for r in rows])
-    print(f"{'mean':<17}| {S[:, 0].mean():>10.2f} {S[:, 1].mean():>6.2f} {S[:, 2].mean():>7.3f} "
-          f"{ts.mean():>6.2f} {it.mean():>4.0f} {S[:, 3].mean():>6.1%} "
-          f"{sum(r[2] for r in rows):>3d}/{len(rows):<2d} | {G[:, 0].mean():>9.2f} "
-          f"{G[:, 1].mean():>6.2f} {G[:, 2].mean():>7.3f} {tg.mean():>6.2f} {G[:, 3].mean():>6.1%}")
-    print(f"SEDS: max fit {ts.max():.2f} s (wall clock, 1 BLAS thread, goal <= 2 s), stable {sum(r[2] for r in rows)}/"
-          f"{len(rows)}, all 1000 random starts converged in {int(np.sum(S[:, 3] == 1.0))}/{len(rows)} "
-          f"motions" + ("" if args.no_baseline else
-                        f"; GMR: all converged in {int(np.sum(G[:, 3] == 1.0))}/{len(rows)}"))
+    n = len(names)
+    R = {m: np.array([r for r, _ in res[m]]) for m in blocks}
+    T = {m: np.array([t for _, t in res[m]]) for m in blocks}
+    for m in blocks:
+        print(summary_line(m, R[m], T[m], stable[m] if m != "GMR" else "-", n))
+    print(f"SEDS L-BFGS-B iterations: median {np.median(iters):.0f}, max {max(iters)}")
+    for base in [b for b in ("LPV-DS", "LPVDS") if b in blocks]:
+        tr = np.median(T["SEDS"]) / np.median(T[base])
+        rr = R["SEDS"][:, 0].mean() / R[base][:, 0].mean()
+        dr = R["SEDS"][:, 1].mean() / R[base][:, 1].mean()
+        worse = int(np.sum(R["SEDS"][:, 0] > R[base][:, 0]))
+        worse_dtw = int(np.sum(R["SEDS"][:, 1] > R[base][:, 1]))
+        print(f"SEDS / {base}: median fit time x{tr:.2f}, mean vRMSE x{rr:.3f} (higher in {worse}/{n}), "
+              f"mean DTW x{dr:.3f} (higher in {worse_dtw}/{n})")
+        if base == "LPV-DS":
+            met = tr <= 1.0 and rr <= 1.0 and stable["SEDS"] == n
+            print(f"goal (SEDS median fit <= LPV-DS's, mean vRMSE <= LPV-DS's, 100 % stable): "
+                  f"{'MET' if met else 'NOT MET'}")
+    if gaps:
+        print(f"LPVDS (numpy FISTA) against cvxpy ({solver}) on the same problems: objective relative gap "
+              f"max {max(gaps):+.1e}, min {min(gaps):+.1e}")
 
 
 if __name__ == "__main__":

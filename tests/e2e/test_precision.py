@@ -50,7 +50,7 @@ def test_learn_and_execute_the_pose_alignment(run):
     actions = load_skill(run / "models" / "skill")
     assert [a.action_class for a in actions] == SKILL_CLASSES
     align = actions[0]
-    assert align.seds.is_stable() and len(align.target) == 3 and len(align.params["demos"]) == 4
+    assert align.ds.is_stable() and len(align.target) == 3 and len(align.params["demos"]) == 4
     phi0 = align.coupled.predict(np.array([0.0]))[0]
     assert np.all(np.abs(phi0 - 90.0) < 1.5)  # aligned objects are parallel
     ev = json.loads((run / "evaluation.json").read_text())

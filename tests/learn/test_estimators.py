@@ -16,6 +16,7 @@ from workbench.control.stiffness import StiffnessProfile
 from workbench.learn.baselines import GMRSequence, LWRSequence
 from workbench.learn.coupled import CoupledGMR
 from workbench.learn.hmm import SkillHMM
+from workbench.learn.lpvds import LPVDS
 from workbench.learn.persist import JsonModel, ModelFileError
 from workbench.learn.seds import SEDS
 
@@ -52,6 +53,12 @@ CASES = {
              lambda m: [lambda: m.predict(QUERY_X), lambda: m.rollout(QUERY_X[0], 0.1, 5),
                         lambda: m.responsibilities(QUERY_X), lambda: m.is_stable()],
              ("eps", 0.0)),
+    "LPVDS": (lambda: LPVDS(n_components=2, random_state=0),
+              lambda m: m.fit(STATES, dt=0.1),
+              lambda m: [m.predict(QUERY_X), m.rollout(QUERY_X[0], 0.1, 5), m.responsibilities(QUERY_X)],
+              lambda m: [lambda: m.predict(QUERY_X), lambda: m.rollout(QUERY_X[0], 0.1, 5),
+                         lambda: m.responsibilities(QUERY_X), lambda: m.is_stable(), lambda: m.step(QUERY_X)],
+              ("eps", 0.0)),
     "CoupledGMR": (lambda: CoupledGMR(n_components=2, random_state=0),
                    lambda m: m.fit(STATES, [np.linalg.norm(s, axis=1, keepdims=True) ** 2 for s in STATES]),
                    lambda m: [*m.predict(PROGRESS, return_cov=True), *m.band(PROGRESS), m.infer(STATES[0])],

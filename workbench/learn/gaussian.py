@@ -8,7 +8,6 @@ Cholesky factor L_k (Sigma_k = L_k L_k^T), shape (K, d, d).
 from __future__ import annotations
 
 import numpy as np
-from scipy.special import logsumexp
 
 LOG_2PI = float(np.log(2.0 * np.pi))
 
@@ -48,7 +47,7 @@ def log_gaussian_residuals(residuals, chol):
     U = np.asarray(residuals, float)
     d = U.shape[2]
     chol_inv = np.linalg.inv(chol)
-    Z = np.einsum("kij,knj->kni", chol_inv, U)
+    Z = U @ np.swapaxes(chol_inv, 1, 2)                    # (K, n, d): L_k^-1 u_kn
     logdet = np.sum(np.log(np.diagonal(chol, axis1=1, axis2=2)), axis=1)   # log |L_k|
     ll = -0.5 * np.sum(Z ** 2, axis=2) - logdet[:, None] - 0.5 * d * LOG_2PI
     return ll.T, Z, chol_inv
@@ -73,6 +72,17 @@ def log_gaussian(X, means, chol):
     """
     X = np.asarray(X, float)
     return log_gaussian_residuals(X[None, :, :] - np.asarray(means, float)[:, None, :], chol)
+
+
+def logsumexp(a, axis=None, keepdims: bool = False):
+    """log(sum(exp(a))) along ``axis``, shifted by the maximum (-inf where every term is -inf);
+    numpy only (scipy's version costs ~0.3 ms a call on the learners' small arrays)."""
+    a = np.asarray(a, float)
+    m = np.max(a, axis=axis, keepdims=True)
+    m = np.where(np.isfinite(m), m, 0.0)
+    with np.errstate(divide="ignore"):
+        out = m + np.log(np.sum(np.exp(a - m), axis=axis, keepdims=True))
+    return out if keepdims else (np.squeeze(out, axis=axis) if axis is not None else out.reshape(()))
 
 
 def log_normalize(log_joint):

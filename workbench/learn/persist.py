@@ -184,3 +184,25 @@ class JsonModel:
 
     def _check_loaded(self) -> None:
         """Validate the restored learned attributes (raise ValueError); nothing by default."""
+
+
+def load_model(path, classes):
+    """A model saved by ``save`` of any of ``classes``, chosen by the file's format tag (e.g. an
+    action's dynamical system, a SEDS or an LPVDS).
+
+    Raises
+    ------
+    ModelFileError
+        The file is not JSON, or its tag names none of the classes (or a version they do not read).
+    """
+    names = ", ".join(repr(c.format_tag()) for c in classes)
+    try:
+        doc = json.loads(Path(path).read_text())
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise ModelFileError(path, f"not a JSON model file ({exc}); expected one of {names}", None, names) from exc
+    found = doc.get("format") if isinstance(doc, dict) else None
+    match = _TAG.fullmatch(found) if isinstance(found, str) else None
+    for cls in classes:
+        if match is not None and match["name"] == cls.__name__:
+            return cls.load(path)
+    raise ModelFileError(path, f"format tag {found!r} found, one of {names} expected", found, names)

@@ -28,9 +28,23 @@ Design choices
 * Regularisation: a small ridge penalty on the A_k (``reg_A``), added to either objective.
 * Optimiser: scipy L-BFGS-B with analytic gradients (derived by hand from the expressions above;
   bounds only on the Cholesky log-diagonals).
-* Initialisation: sklearn GaussianMixture (EM) on [x; xdot]; each EM regression matrix
-  A_k = Sigma^{xdot x} (Sigma^x)^{-1} is projected onto the feasible set (symmetric part's
-  eigenvalues clipped to <= -(eps + 0.05), skew part kept).
+* Initialisation (``init``): "lpvds" (default) starts from the convex LPV-DS solution
+  (``workbench.learn.lpvds``): EM on the positions alone, then the gains' constrained least squares
+  for that fixed mixture, solved exactly (the symmetric part's projection floor is 1e-4 so that M_k
+  has a Cholesky factor). SEDS's objective then starts at the LPV-DS optimum and L-BFGS-B moves
+  the mixture and the gains together. "em" (the paper's): sklearn GaussianMixture (EM) on
+  [x; xdot]; each EM regression matrix A_k = Sigma^{xdot x} (Sigma^x)^{-1} is projected onto the
+  feasible set (symmetric part's eigenvalues clipped to <= -(eps + 0.05), skew part kept).
+* Mixture term (``mixture_weight``, objective "mse"): adds mixture_weight times the mean negative
+  log-likelihood of the positions under the position mixture, which keeps the mixture a density
+  of the demonstrations while the MSE moves it (0 = the paper's MSE).
+* Defaults (init "lpvds", mixture_weight 0.1, max_iter 25) chosen on a validation split of the 30
+  LASA motions (train demos 0-2, validate on demo 3; ``bench/seds_lasa.py`` tests on demos 4-6):
+  of init "lpvds" with mixture_weight 0, 0.1, 0.3, 1 and max_iter 15, 25, 50, the setting with the
+  lowest mean validation velocity RMSE whose median fit time was below the convex LPV-DS
+  baseline's (cvxpy) in the same run: 10.09 mm/s against LPV-DS's 10.37 (50 iterations gave
+  9.94 but took as long as the baseline; 300 iterations 11.19, the EM start with 300 iterations
+  11.58). Long runs overfit the 3-4 demonstrations of a LASA motion.
 * Numerics: positions (relative to x*) and velocities are divided by one scalar each (their
   overall RMS) before optimisation; a scalar scaling preserves the negative definiteness of
   A_k + A_k^T. Fitted attributes are reported in the original units.
@@ -48,25 +62,29 @@ Design choices
 
 from __future__ import annotations
 
+import functools
 import time
 
 import numpy as np
 from scipy.optimize import minimize
-from scipy.special import logsumexp
 from sklearn.base import BaseEstimator
 
 from workbench.learn._checks import check_choice, check_float, check_int, check_random_state
-from workbench.learn.gaussian import cholesky, log_gaussian, log_gaussian_residuals, log_normalize, log_priors
+from workbench.learn.ds import MixtureDS, demonstrations, rms_scale
+from workbench.learn.gaussian import log_gaussian, log_gaussian_residuals, log_normalize, logsumexp
+from workbench.learn.lpvds import fit_gains, fit_mixture
 from workbench.learn.persist import JsonModel
 
 _OBJECTIVES = ("mse", "likelihood")
+_INITS = ("lpvds", "em")
 
 
+@functools.lru_cache(maxsize=None)
 def _tril_idx(d: int, strict: bool = False):
     return np.tril_indices(d, -1 if strict else 0)
 
 
-class SEDS(JsonModel, BaseEstimator):
+class SEDS(MixtureDS, JsonModel, BaseEstimator):
     """SEDS dynamical system learner (see the module docstring): xdot = f(x), globally
     asymptotically stable at the target x*.
 
@@ -77,8 +95,9 @@ class SEDS(JsonModel, BaseEstimator):
     objective : {"mse", "likelihood"}, default="mse"
     random_state : int, RandomState instance or None, default=None
         Seed of the EM initialisation.
-    max_iter : int, default=300
-        Maximum L-BFGS-B iterations.
+    max_iter : int, default=25
+        Maximum L-BFGS-B iterations (from the LPV-DS start few are needed; the paper's EM start
+        needs hundreds).
     tol : float, default=1e-7
         L-BFGS-B ``ftol`` relative tolerance on the objective.
     eps : float, default=0.1
@@ -96,6 +115,11 @@ class SEDS(JsonModel, BaseEstimator):
         Weight of the ridge penalty reg_A * sum_k |A_k|_F^2 / K (scaled units) added to either
         objective; it keeps narrow components from taking extreme gains that do not generalise
         to held-out demonstrations.
+    init : {"lpvds", "em"}, default="lpvds"
+        The start of the optimisation (module docstring).
+    mixture_weight : float, default=0.1
+        Weight of the positions' mean negative log-likelihood added to objective "mse" (module
+        docstring); 0 = the paper's MSE.
 
     Attributes
     ----------
@@ -119,9 +143,9 @@ class SEDS(JsonModel, BaseEstimator):
     _fitted_attributes = ("priors_", "means_", "covariances_", "A_", "target_")
 
     def __init__(self, n_components: int = 3, objective: str = "mse", random_state=None,
-                 max_iter: int = 300, tol: float = 1e-7, eps: float = 0.1,
+                 max_iter: int = 25, tol: float = 1e-7, eps: float = 0.1,
                  min_std: float = 1e-2, em_max_iter: int = 100, reg_covar: float = 1e-4,
-                 reg_A: float = 1e-3):
+                 reg_A: float = 1e-3, init: str = "lpvds", mixture_weight: float = 0.1):
         self.n_components = n_components
         self.objective = objective
         self.random_state = random_state
@@ -132,27 +156,10 @@ class SEDS(JsonModel, BaseEstimator):
         self.em_max_iter = em_max_iter
         self.reg_covar = reg_covar
         self.reg_A = reg_A
+        self.init = init
+        self.mixture_weight = mixture_weight
 
     # ------------------------------------------------------------------ input checking
-    @staticmethod
-    def _as_list(name, arrays):
-        if arrays is None:
-            return None
-        if isinstance(arrays, np.ndarray) and arrays.ndim == 2:
-            arrays = [arrays]
-        try:
-            out = [np.asarray(a, float) for a in arrays]
-        except (TypeError, ValueError) as exc:
-            raise ValueError(f"{name}: expected a list of (T, d) float arrays ({exc})") from exc
-        if not out:
-            raise ValueError(f"{name}: expected a non-empty list of (T, d) arrays")
-        for i, a in enumerate(out):
-            if a.ndim != 2 or a.shape[0] < 1 or a.shape[1] < 1:
-                raise ValueError(f"{name}[{i}]: expected a (T, d) array, got shape {a.shape}")
-            if not np.all(np.isfinite(a)):
-                raise ValueError(f"{name}[{i}]: contains non-finite values")
-        return out
-
     def _check_params(self):
         check_int("n_components", self.n_components)
         check_choice("objective", self.objective, _OBJECTIVES)
@@ -164,6 +171,8 @@ class SEDS(JsonModel, BaseEstimator):
         check_int("em_max_iter", self.em_max_iter)
         check_float("reg_covar", self.reg_covar)
         check_float("reg_A", self.reg_A)
+        check_choice("init", self.init, _INITS)
+        check_float("mixture_weight", self.mixture_weight)
 
     # ------------------------------------------------------------------ fit
     def fit(self, trajectories, velocities=None, dt=None, target=None) -> "SEDS":
@@ -192,45 +201,12 @@ class SEDS(JsonModel, BaseEstimator):
         """
         self._check_params()
         t0 = time.perf_counter()
-        trajs = self._as_list("trajectories", trajectories)
-        d = trajs[0].shape[1]
-        for i, a in enumerate(trajs):
-            if a.shape[1] != d:
-                raise ValueError(f"trajectories[{i}]: dimension {a.shape[1]} differs from "
-                                 f"trajectories[0]'s {d}")
-        if velocities is None:
-            if dt is None:
-                raise ValueError("dt: required when velocities is None (velocities are computed "
-                                 "by finite differences)")
-            dt = float(dt)
-            if not dt > 0:
-                raise ValueError(f"dt: expected a positive time step, got {dt}")
-            vels = []
-            for i, a in enumerate(trajs):
-                if a.shape[0] < 2:
-                    raise ValueError(f"trajectories[{i}]: need >= 2 points for finite differences")
-                vels.append(np.gradient(a, dt, axis=0))
-        else:
-            vels = self._as_list("velocities", velocities)
-            if len(vels) != len(trajs):
-                raise ValueError(f"velocities: {len(vels)} arrays for {len(trajs)} trajectories")
-            for i, (a, v) in enumerate(zip(trajs, vels)):
-                if v.shape != a.shape:
-                    raise ValueError(f"velocities[{i}]: shape {v.shape} differs from "
-                                     f"trajectories[{i}]'s {a.shape}")
-        if target is None:
-            target = np.mean([a[-1] for a in trajs], axis=0)
-        target = np.asarray(target, float).reshape(-1)
-        if target.shape != (d,):
-            raise ValueError(f"target: expected shape ({d},), got {target.shape}")
-
-        X = np.concatenate(trajs) - target
-        V = np.concatenate(vels)
+        X, V, target = demonstrations(trajectories, velocities, dt, target)
+        d = X.shape[1]
         K = int(self.n_components)
         if X.shape[0] < K:
             raise ValueError(f"trajectories: {X.shape[0]} points for n_components={K}")
-        sx = float(np.sqrt(np.mean(X ** 2))) or 1.0
-        sv = float(np.sqrt(np.mean(V ** 2))) or 1.0
+        sx, sv = rms_scale(X), rms_scale(V)
         Xs, Vs = X / sx, V / sv
 
         self.d_, self.K_ = d, K
@@ -316,29 +292,43 @@ class SEDS(JsonModel, BaseEstimator):
                 lo[lay[name]] = seg
         return [(None if np.isinf(a) else a, None) for a in lo]
 
-    def _project_A(self, A):
-        """Feasible (M, S) closest in spirit to an unconstrained A (symmetric part clipped)."""
+    def _project_A(self, A, floor: float):
+        """Feasible (M, S) of an unconstrained A: the symmetric part's eigenvalues clipped to
+        <= -(eps + floor), the skew part kept (``floor`` > 0 keeps M's Cholesky factor regular)."""
         d = self.d_
         sym = 0.5 * (A + A.T)
         skew = 0.5 * (A - A.T)
         lam, U = np.linalg.eigh(-sym - self.eps * np.eye(d))
-        lam = np.maximum(lam, 0.05)  # keep the initial system clearly contracting
+        lam = np.maximum(lam, floor)
         M = np.linalg.cholesky(U @ np.diag(lam) @ U.T)
         S = np.tril(skew, -1)
         return M, S
 
-    def _init_params(self, Xs, Vs):
+    def _init_mixture(self, Xs, Vs):
+        """Initial priors (K,), position means (K, d) and covariances (K, d, d), responsibilities
+        (n, K), gains (K, d, d) and the floor of their projection (``_project_A``)."""
+        d, K = self.d_, self.K_
+        if self.init == "lpvds":  # the convex LPV-DS optimum for a fixed position mixture
+            priors, mu, Sx, resp = fit_mixture(Xs, K, self.random_state, self.reg_covar, int(self.em_max_iter))
+            A0 = fit_gains(resp, Xs, Vs, float(self.eps), float(self.reg_A), tol=1e-6)[0]
+            return priors, mu, Sx, resp, A0, 1e-4
         from sklearn.mixture import GaussianMixture
 
-        d, K = self.d_, self.K_
         Z = np.hstack([Xs, Vs])
         gm = GaussianMixture(K, covariance_type="full", reg_covar=self.reg_covar,
                              max_iter=self.em_max_iter, random_state=self.random_state).fit(Z)
+        Sx = gm.covariances_[:, :d, :d]
+        A0 = np.array([gm.covariances_[k, d:, :d] @ np.linalg.inv(Sx[k]) for k in range(K)])
+        # 0.05: keep the initial system clearly contracting
+        return gm.weights_, gm.means_[:, :d], Sx, gm.predict_proba(Z), A0, 0.05
+
+    def _init_params(self, Xs, Vs):
+        d, K = self.d_, self.K_
+        priors, mu, Sx, resp, A0, floor = self._init_mixture(Xs, Vs)
         lay, n = self._layout()
         theta = np.zeros(n)
-        theta[lay["w"]] = np.log(np.maximum(gm.weights_, 1e-12))
-        theta[lay["mu"]] = gm.means_[:, :d].reshape(-1)
-        Sx = gm.covariances_[:, :d, :d]
+        theta[lay["w"]] = np.log(np.maximum(priors, 1e-12))
+        theta[lay["mu"]] = mu.reshape(-1)
         Lx = np.linalg.cholesky(Sx)
         Lx[:, np.arange(d), np.arange(d)] = np.maximum(Lx[:, np.arange(d), np.arange(d)],
                                                        self.min_std * 1.01)
@@ -347,14 +337,12 @@ class SEDS(JsonModel, BaseEstimator):
         rs, cs = _tril_idx(d, strict=True)
         Ms, Ss, As = [], [], []
         for k in range(K):
-            Ak = gm.covariances_[k, d:, :d] @ np.linalg.inv(Sx[k])
-            M, S = self._project_A(Ak)
+            M, S = self._project_A(A0[k], floor)
             Ms.append(M[r, c])
             Ss.append(S[rs, cs])
             As.append(-(M @ M.T + self.eps * np.eye(d)) + (S - S.T))
         theta[lay["M"]] = np.concatenate(Ms)
         theta[lay["S"]] = np.concatenate(Ss) if Ss and Ss[0].size else theta[lay["S"]]
-        resp = gm.predict_proba(Z)
         Cs = []
         for k in range(K):
             R = Vs - Xs @ As[k].T
@@ -373,11 +361,12 @@ class SEDS(JsonModel, BaseEstimator):
     def _grad_gauss(E, Z, Linv):
         """Given E (N, K) = dF/dlogN_nk, return dF/dmu (K, d) and dF/dL (K, d, d, lower)."""
         Ek = E.T                                                 # (K, N)
-        wz = np.einsum("kn,kni->ki", Ek, Z)                      # sum_n e z
-        gmu = np.einsum("kji,kj->ki", Linv, wz)                  # L^-T sum e z
-        ZZ = np.einsum("kn,kni,knj->kij", Ek, Z, Z)
+        EZ = Ek[:, :, None] * Z                                  # (K, N, d)
+        wz = EZ.sum(1)                                           # sum_n e z
+        gmu = (np.swapaxes(Linv, 1, 2) @ wz[:, :, None])[:, :, 0]  # L^-T sum e z
+        ZZ = np.swapaxes(EZ, 1, 2) @ Z                           # sum_n e z z^T
         d = Z.shape[2]
-        gL = np.einsum("kji,kjl->kil", Linv, ZZ - Ek.sum(1)[:, None, None] * np.eye(d))
+        gL = np.swapaxes(Linv, 1, 2) @ (ZZ - Ek.sum(1)[:, None, None] * np.eye(d))
         return gmu, np.tril(gL)
 
     def _grad_A(self, GA, M):
@@ -394,17 +383,23 @@ class SEDS(JsonModel, BaseEstimator):
         N = X.shape[0]
         lg, Z, Linv = log_gaussian(X, mu, L)                    # (N, K), (K, N, d), (K, d, d)
         lw = w - logsumexp(w)
-        H = np.exp(log_normalize(lg + lw)[0])                    # (N, K)
-        Y = np.einsum("kij,nj->nki", A, X)                       # (N, K, d)
-        P = np.einsum("nk,nki->ni", H, Y)
+        log_h, lse = log_normalize(lg + lw)
+        H = np.exp(log_h)                                        # (N, K)
+        Y = X @ np.swapaxes(A, 1, 2)                             # (K, N, d): A_k x_n
+        Ht = H.T[:, :, None]                                     # (K, N, 1)
+        P = np.sum(Ht * Y, axis=0)
         R = P - V
         f = np.sum(R ** 2) / N
         G = 2.0 * R / N                                          # dF/dP
-        GA = np.einsum("nk,ni,nj->kij", H, G, X)
-        Cnk = np.einsum("ni,nki->nk", G, Y)
+        GA = np.swapaxes(Ht * G, 1, 2) @ X                       # sum_n h_nk g_n x_n^T
+        Cnk = np.sum(Y * G, axis=2).T
         E = H * (Cnk - np.sum(H * Cnk, axis=1, keepdims=True))   # dF/dl_nk
+        if self.mixture_weight:  # + weight * mean negative log-likelihood of the positions
+            f -= self.mixture_weight * float(np.mean(lse))
+            E = E - (self.mixture_weight / N) * H
+        gw = E.sum(0) - np.exp(lw) * E.sum()
         gmu, gL = self._grad_gauss(E, Z, Linv)
-        return self._finish(f, GA, A, M, L, E.sum(0), gmu, gL)
+        return self._finish(f, GA, A, M, L, gw, gmu, gL)
 
     def _nll(self, theta, X, V):
         w, mu, L, M, A, C = self._unpack(theta)
@@ -482,108 +477,9 @@ class SEDS(JsonModel, BaseEstimator):
                              f"covariances_ {self.covariances_.shape}, A_ {self.A_.shape} and target_ "
                              f"{self.target_.shape} do not agree")
 
-    def responsibilities(self, X) -> np.ndarray:
-        """The components' weights h_k(x).
-
-        Parameters
-        ----------
-        X : ndarray of shape (n_samples, n_dims)
-
-        Returns
-        -------
-        resp : ndarray of shape (n_samples, n_components)
-            Rows sum to 1.
-        """
-        self._check_fitted()
-        X = np.atleast_2d(np.asarray(X, float))
+    def _position_mixture(self):
         d = self.target_.shape[0]
-        if X.shape[1] != d:
-            raise ValueError(f"X: expected {d} columns, got {X.shape[1]}")
-        L = cholesky(self.covariances_[:, :d, :d], "covariances_")
-        lg, _, _ = log_gaussian(X, self.means_[:, :d], L)
-        return np.exp(log_normalize(lg + log_priors(self.priors_))[0])
-
-    def predict(self, X) -> np.ndarray:
-        """Velocities xdot = sum_k h_k(x) A_k (x - x*).
-
-        Parameters
-        ----------
-        X : ndarray of shape (n_samples, n_dims)
-            Positions (a (n_dims,) array is one position).
-
-        Returns
-        -------
-        xdot : ndarray of shape (n_samples, n_dims)
-        """
-        self._check_fitted()
-        X = np.atleast_2d(np.asarray(X, float))
-        H = self.responsibilities(X)
-        Y = np.einsum("kij,nj->nki", self.A_, X - self.target_)
-        return np.einsum("nk,nki->ni", H, Y)
-
-    def rollout(self, x0, dt: float, n_steps: int, certified: bool = False) -> np.ndarray:
-        """Integrate xdot = f(x) by explicit Euler (``certified``: each step by ``step``, as an
-        executor takes it).
-
-        Parameters
-        ----------
-        x0 : ndarray of shape (n_dims,) or (n_starts, n_dims)
-            Start position(s).
-        dt : float
-            Time step.
-        n_steps : int
-            Number of Euler steps.
-        certified : bool, default=False
-            Each step in ``substeps(dt)`` certified substeps (``step``).
-
-        Returns
-        -------
-        path : ndarray of shape (n_steps + 1, n_dims) or (n_steps + 1, n_starts, n_dims)
-            The start followed by the n_steps positions (the shape follows ``x0``).
-        """
-        self._check_fitted()
-        n_steps = check_int("n_steps", n_steps, minimum=0)
-        x0 = np.asarray(x0, float)
-        single = x0.ndim == 1
-        x = np.atleast_2d(x0).copy()
-        out = np.empty((int(n_steps) + 1,) + x.shape)
-        out[0] = x
-        n = self.substeps(dt) if certified else 1
-        for i in range(int(n_steps)):
-            x = self._euler(x, dt, n)
-            out[i + 1] = x
-        return out[:, 0] if single else out
-
-    def substeps(self, dt: float = 1.0) -> int:
-        """The fewest Euler substeps n for which ``is_stable(dt=dt / n)``: what ``step`` takes."""
-        self._check_fitted()
-        for n in range(1, 10_001):
-            if self.is_stable(dt=dt / n):
-                return n
-        raise ValueError(f"no Euler substep of dt = {dt} up to dt / 10000 is a contraction: the model is not stable")
-
-    def step(self, X, dt: float = 1.0) -> np.ndarray:
-        """The positions after ``dt`` of the learned flow, by ``substeps(dt)`` Euler substeps: each
-        one certified contracting (``is_stable(dt=...)``), so the step an executor takes is one of
-        the stable system it learned (with dt = 1: the demonstrations' sampling step).
-
-        Parameters
-        ----------
-        X : ndarray of shape (n_samples, n_dims)
-            Positions (a (n_dims,) array is one position).
-        dt : float, default=1.0
-
-        Returns
-        -------
-        X_next : ndarray of shape (n_samples, n_dims)
-        """
-        return self._euler(np.atleast_2d(np.asarray(X, float)), dt, self.substeps(dt))
-
-    def _euler(self, x: np.ndarray, dt: float, n: int) -> np.ndarray:
-        """``n`` Euler substeps of dt / n from positions x (n_samples, n_dims)."""
-        for _ in range(n):
-            x = x + (dt / n) * self.predict(x)
-        return x
+        return self.priors_, self.means_[:, :d], self.covariances_[:, :d, :d]
 
     def is_stable(self, atol: float = 1e-9, dt: float | None = None) -> bool:
         """Whether the fitted model meets the SEDS stability conditions: every A_k + A_k^T
@@ -594,13 +490,11 @@ class SEDS(JsonModel, BaseEstimator):
         contractions with the common fixed point x*), whatever the responsibilities; the
         continuous conditions alone allow an Euler step that overshoots and diverges."""
         self._check_fitted()
+        if not self._gains_contract(dt):
+            return False
         d = self.target_.shape[0]
         for k in range(self.A_.shape[0]):
             A = self.A_[k]
-            if not np.all(np.linalg.eigvalsh(A + A.T) < 0):
-                return False
-            if dt is not None and np.linalg.norm(np.eye(d) + dt * A, 2) >= 1.0:
-                return False
             b = self.means_[k, d:] - A @ self.means_[k, :d]
             scale = max(1.0, float(np.abs(A @ self.target_).max()), float(np.abs(b).max()))
             if not np.allclose(b, -A @ self.target_, atol=atol * scale, rtol=0):

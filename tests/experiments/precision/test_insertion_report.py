@@ -39,7 +39,7 @@ def force_blocks() -> dict:
     action, fitted as `workbench learn` fits them."""
     from workbench.experiments.precision.action_models import Action, fit_action
 
-    params = SimpleNamespace(seed=0, ifds_components=3, fcm_components=2, coupled_components=3, coupled_covariance="paper",
+    params = SimpleNamespace(seed=0, ifds_components=3, fcm_components=2, coupled_components=3, coupled_covariance="paper", ds="seds",
                              seds_max_iter=100)
     stages = {6: _force_segments(6, "needle descent", 190.0, 15.0, 50.0),
               1: _force_segments(1, "compliant insertion", 400.0, 120.0, 40.0),

@@ -3,10 +3,10 @@ stage's segments of every demonstration, and the skill as their sequence (the FS
 
 * image feature guided motion (section V): the state is object 1's position in frames {RIi} on
   object 2, reduced by the epipolar constraint to ξ = [u1, u2, v2] (px); its dynamical system is a
-  SEDS (eq. 4-6, 8, 9) and object 2's direction in frames on object 1, [φ1, φ2] (deg), is the
+  stable dynamical system (``learn.ds``: SEDS, eq. 4-6, 8, 9, or LPV-DS) and object 2's direction in frames on object 1, [φ1, φ2] (deg), is the
   coupled state, inferred by GMR on ||ξ - ξ*|| (eq. 7);
 * force constrained motion (section VI): the state is the manipulator's displacement from its
-  start, ξm (µm, frame {Rm}); SEDS on it, and the force [fx, fy, fz] (mN) coupled on ||ξm - ξm*||
+  start, ξm (µm, frame {Rm}); the same DS learner on it, and the force [fx, fy, fz] (mN) coupled on ||ξm - ξm*||
   (eq. 12 gives the allowed band);
 * grip and glue: the gripper's final state, the glue volume dispensed.
 
@@ -23,6 +23,8 @@ import numpy as np
 
 from workbench.control.stiffness import StiffnessProfile, fit_profile
 from workbench.learn.coupled import CoupledGMR
+from workbench.learn.lpvds import LPVDS
+from workbench.learn.persist import load_model
 from workbench.learn.seds import SEDS
 from workbench.vision.epipolar import fundamental_from_projections
 from workbench.vision.frames import EpipolarState, ReferenceFrame
@@ -73,7 +75,7 @@ class Action:
     objects: dict = field(default_factory=dict)
     target: list = field(default_factory=list)  # ξ* (eq. 8)
     params: dict = field(default_factory=dict)  # F (image actions), grip state, glue volume, demos
-    seds: SEDS | None = None
+    ds: SEDS | LPVDS | None = None  # the stable dynamical system of the state (learn.ds)
     coupled: CoupledGMR | None = None
     profile: StiffnessProfile | None = None  # force constrained: the stiffness profile γ over the motion
 
@@ -94,15 +96,17 @@ class Action:
         d = Path(directory)
         doc = json.loads((d / "action.json").read_text())
         action = cls(**doc)
-        for key, model in MODELS.items():
-            if (d / f"{key}.json").exists():
-                setattr(action, key, model.load(d / f"{key}.json"))
+        for key, classes in MODELS.items():
+            for name in (f"{key}.json", OLD_FILES.get(key)):
+                if name and (d / name).exists():
+                    setattr(action, key, load_model(d / name, classes))
+                    break
         return action
 
 
 def fit_action(index: int, segments, cfg) -> Action:
     """Learn stage ``index`` from its segments (one per demonstration), settings ``cfg`` (the
-    ``learn`` node: ifds_components, fcm_components, coupled_components, seds_max_iter, seed)."""
+    ``learn`` node: ds, ifds_components, fcm_components, coupled_components, seds_max_iter, seed)."""
     first = segments[0]
     action = Action(index, first.name, first.action_class, list(first.controllers), dict(first.objects),
                     params={"demos": [s.demo for s in segments]})
@@ -123,9 +127,8 @@ def fit_action(index: int, segments, cfg) -> Action:
     target = np.mean([x[-1] for x in states], axis=0)  # eq. 8
     relative = [x - x[-1] for x in states]  # eq. 9: each demo ends at zero
     action.target = target.tolist()
-    action.seds = SEDS(min(K_ds, sum(len(x) for x in relative)), objective="mse", random_state=cfg.seed,
-                       max_iter=cfg.seds_max_iter).fit(relative, velocities=[forward_velocities(x) for x in relative],
-                                                       target=np.zeros(target.shape))
+    action.ds = ds_learner(cfg, min(K_ds, sum(len(x) for x in relative))).fit(
+        relative, velocities=[forward_velocities(x) for x in relative], target=np.zeros(target.shape))
     action.coupled = CoupledGMR(cfg.coupled_components, random_state=cfg.seed, covariance=cfg.coupled_covariance).fit(
         relative, [c for _, c in pairs], target=np.zeros(target.shape))
     if first.action_class == "force_constrained":
@@ -133,7 +136,22 @@ def fit_action(index: int, segments, cfg) -> Action:
     return action
 
 
-MODELS = {"seds": SEDS, "coupled": CoupledGMR, "profile": StiffnessProfile}
+DS_LEARNERS = ("seds", "lpvds")  # learn.ds
+
+
+def ds_learner(cfg, n_components: int):
+    """The unfitted DS learner ``learn.ds`` names: SEDS as the paper fits it (EM start, objective mse,
+    ``seds_max_iter`` iterations; seed 001's figures were measured so) or LPVDS."""
+    if cfg.ds == "seds":
+        return SEDS(n_components, objective="mse", random_state=cfg.seed, max_iter=cfg.seds_max_iter, init="em",
+                    mixture_weight=0.0)
+    if cfg.ds == "lpvds":
+        return LPVDS(n_components, random_state=cfg.seed)
+    raise ValueError(f"learn.ds: expected one of {DS_LEARNERS}, got {cfg.ds!r}")
+
+
+MODELS = {"ds": (SEDS, LPVDS), "coupled": (CoupledGMR,), "profile": (StiffnessProfile,)}
+OLD_FILES = {"ds": "seds.json"}  # skills saved before learn.ds existed
 
 
 def save_skill(actions: list[Action], directory) -> Path:

@@ -46,13 +46,15 @@ class PrecisionSkillConfig:
 
 @dataclass
 class PrecisionLearnConfig:
-    """`learn` keys of seed 001: the Gaussians of the dynamical systems and of the coupled inferences."""
+    """`learn` keys of seed 001: the dynamical systems' learner, their Gaussians and those of the coupled
+    inferences."""
 
+    ds: str = "seds"  # the actions' stable DS learner: seds (the paper's) | lpvds (workbench.learn.lpvds)
     ifds_components: int = 3  # image feature dynamical system (section VII.B.2: K = 3)
     fcm_components: int = 2  # force constrained motion (VII.B.4: K = 2)
     coupled_components: int = 3  # coupled state inference (K = 3)
     coupled_covariance: str = "paper"  # eq. 12: paper (squared weights, as printed) | total (law of total covariance)
-    seds_max_iter: int = 500  # SEDS optimiser iterations (the paper's 500, objective mse)
+    seds_max_iter: int = 500  # SEDS optimiser iterations (the paper's 500, objective mse); ds=seds only
 
 
 @dataclass

@@ -64,7 +64,7 @@ def simulate(action, values: dict, n_steps: int = 200, eps: float = 0.3) -> dict
     xs, pxs, thetas = [xi], [np.asarray(values["Ip1"], float)], [np.asarray(values["Id2"], float)]
     current = dict(values)
     for _ in range(n_steps):
-        x_next = action.seds.step(x[None])[0]
+        x_next = action.ds.step(x[None])[0]
         px, theta = image_references(action, F, current, x_next)
         current = {**current, "Ip1": px.tolist(), "Id2": theta.tolist()}
         xs.append(x_next + target)
@@ -162,7 +162,7 @@ class SkillExecutor:
             xi, _ = image_state(F, *(np.asarray(values[k]) for k in ("Ip1", "Id1", "Ip2", "Id2")))
             log.state(values, xi=xi.tolist(), **ref)
             x = xi - target
-            x_next = action.seds.step(x[None])[0]
+            x_next = action.ds.step(x[None])[0]
             if np.linalg.norm(x_next - x) < ev.stop_threshold:
                 return {"ok": True, "steps": t, "final_xi": xi.tolist(), "error_px": (xi - target).tolist()}
             px, theta = image_references(action, F, values, x_next)
@@ -192,7 +192,7 @@ class SkillExecutor:
             f_now, cov = action.coupled.infer(x, return_cov=True)
             gamma = method.factor(x, f, f_now, self._sigma(cov))  # from the force error now
             log.state({"m": (start + xi_m) * 1e-6, "f": f * 1e-3}, gamma=gamma.tolist(), **ref)
-            x_next = action.seds.step(x[None])[0]
+            x_next = action.ds.step(x[None])[0]
             # done when the DS has converged, or the motion has come to rest against its constraint: in
             # contact, the force opposing the DS step (a needle on the module's top; not a needle
             # lifting off it, which the contact force pushes the DS's way)

@@ -183,15 +183,15 @@ PAPER_NOTES = {  # section VII.B.6
 CONTACT_MN = 5.0  # |f| above this counts as contact
 
 
-def ds_rollout(seds, start: np.ndarray, target: np.ndarray) -> np.ndarray:
-    """``seds.rollout`` (x_{t+1} = x_t + f(x_t), dt = 1) from ``start`` (µm from the demo start), in the
-    SEDS' frame relative to ``target``, up to the first step shorter than ROLLOUT_TOL_UM (at most
+def ds_rollout(ds, start: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """``ds.rollout`` (x_{t+1} = x_t + f(x_t), dt = 1) from ``start`` (µm from the demo start), in the
+    DS' frame relative to ``target``, up to the first step shorter than ROLLOUT_TOL_UM (at most
     ROLLOUT_STEPS steps; rolled out ROLLOUT_CHUNK at a time, so it stops soon after); (n, 3) µm from
     the start."""
     path = np.atleast_2d(np.asarray(start, float) - target)
     while len(path) <= ROLLOUT_STEPS:
         n = min(ROLLOUT_CHUNK, ROLLOUT_STEPS + 1 - len(path))
-        path = np.vstack([path, seds.rollout(path[-1], 1.0, n, certified=True)[1:]])
+        path = np.vstack([path, ds.rollout(path[-1], 1.0, n, certified=True)[1:]])
         short = np.flatnonzero(np.linalg.norm(np.diff(path, axis=0), axis=1) < ROLLOUT_TOL_UM)
         if len(short):
             return path[:short[0] + 2] + target
@@ -246,16 +246,16 @@ def learning_blocks(action, segs: list, stem: str = "insertion", detail: bool = 
     name, fig = action.name, panels(action.name)
     blocks: list[Block] = [Heading(f"{name}: learning ({fig['heading']})", level),
                            contact_para(action, progress, fs, grid)]
-    if action.seds is not None:
-        roll = ds_rollout(action.seds, xs[0][0], target)
+    if action.ds is not None:
+        roll = ds_rollout(action.ds, xs[0][0], target)
         final = np.linalg.norm(roll[-1] - target)
         if detail:
             blocks.append(Para(
                 f"Action {action.index + 1} ({action.action_class}, {', '.join(action.controllers)}), learned from "
                 f"{plural(len(segs), 'demonstration')} (demos {', '.join(str(s.demo) for s in segs)}). State: the "
                 f"manipulator's displacement ξm from the action's start (µm, frame {{Rm}}); target ξm* = "
-                f"{vector(target.tolist())} µm (the mean of the demonstrations' ends), SEDS K = "
-                f"{action.seds.n_components}, stable: {'yes' if action.seds.is_stable() else 'NO'}. The DS rollout "
+                f"{vector(target.tolist())} µm (the mean of the demonstrations' ends), {type(action.ds).__name__} K = "
+                f"{action.ds.n_components}, stable: {'yes' if action.ds.is_stable() else 'NO'}. The DS rollout "
                 f"x_(t+1) = x_t + f(x_t) starts at the first demonstration's start and runs until a step is "
                 f"shorter than {ROLLOUT_TOL_UM:g} µm (at most {ROLLOUT_STEPS}): {len(roll) - 1} steps (the "
                 f"demonstrations: {', '.join(str(len(x) - 1) for x in xs)}), ending "
@@ -309,7 +309,7 @@ def skill_action_blocks(action, segs: list) -> list[Block]:
         return [Para(f"{action.name} (action {action.index + 1}, {', '.join(action.controllers)}): dispenses "
                      f"{action.params['volume']:.1f} nl of glue (learned: the mean volume its "
                      f"{plural(len(action.params.get('demos', [])), 'demonstration')} dispensed).")]
-    if action.action_class != FORCE or action.seds is None or action.coupled is None:
+    if action.action_class != FORCE or action.ds is None or action.coupled is None:
         return []
     segs = [s for s in segs if s.steps > 1]
     if not segs:

@@ -19,17 +19,18 @@ def learn_skill(run_dir, job) -> Path:
     ok = _completed(run_dir)
     stages = by_stage([segs for segs in demos if not segs or segs[0].demo in ok])
     params = SimpleNamespace(seed=int(job.seed), **{k: getattr(job.learn, k) for k in (
-        "ifds_components", "fcm_components", "coupled_components", "coupled_covariance", "seds_max_iter")})
+        "ds", "ifds_components", "fcm_components", "coupled_components", "coupled_covariance", "seds_max_iter")})
     actions = [fit_action(i, segs, params) for i, segs in enumerate(stages)]
     out = save_skill(actions, RunDir(run_dir).skill)
     summary = [{"index": a.index, "name": a.name, "action_class": a.action_class, "controllers": a.controllers,
                 "demos": a.params["demos"], "target": a.target,
-                "stable": None if a.seds is None else a.seds.is_stable(),
-                "substeps": None if a.seds is None else a.seds.substeps(),  # certified Euler steps per control step
-                "components": None if a.seds is None else a.seds.n_components} for a in actions]
+                "stable": None if a.ds is None else a.ds.is_stable(),
+                "substeps": None if a.ds is None else a.ds.substeps(),  # certified Euler steps per control step
+                "components": None if a.ds is None else a.ds.n_components,
+                "learner": None if a.ds is None else type(a.ds).__name__} for a in actions]
     RunDir(run_dir).skill_summary.write_text(json.dumps({"seed": int(job.seed), "actions": summary}, indent=1))
     for a in summary:
-        extra = (f", target {[round(v, 1) for v in a['target']]}, stable {a['stable']} "
+        extra = (f", {a['learner']} target {[round(v, 1) for v in a['target']]}, stable {a['stable']} "
                  f"({a['substeps']} certified Euler step(s) per control step)") if a["target"] else ""
         print(f"  action {a['index'] + 1} {a['name']}: {a['action_class']} on {', '.join(a['controllers'])}, "
               f"{len(a['demos'])} demos{extra}")

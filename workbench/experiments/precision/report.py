@@ -34,7 +34,7 @@ VIEWS = ("side", "mid")
 IMAGE = "image_feature_guided"
 QUANTITIES = (("position_px", "position error [px]"), ("direction_deg", "direction error [°]"))
 FIGURES = ("rms", "max", "final")
-ROLLOUT_STEPS = 500  # SEDS rollouts (dt = 1, the stepping mode) run this long at most
+ROLLOUT_STEPS = 500  # DS rollouts (dt = 1, the stepping mode) run this long at most
 RANDOM_STARTS = 20  # Fig. 8b
 CONVERGED_PX = 1.0  # a rollout has converged when it ends within this of the target
 PAPER_TARGET = [-0.6, 0.8, -19.8]  # VII.B.2: the learned ξ* of the pose alignment, px
@@ -164,9 +164,10 @@ def action_blocks(run_dir: Path, summary: dict | None, actions: list | None) -> 
                      "-" if a.get("stable") is None else ("yes" if a["stable"] else "NO"), extra])
     return blocks + [
         Para(f"One action instance per stage (`{run.skill.relative_to(run.path)}/`, seed {summary.get('seed', '-')}). "
-             "Image feature guided motion: ξ = [u1, u2, v2] px (object 1 in frames on object 2), a SEDS of K Gaussians and "
+             "Image feature guided motion: ξ = [u1, u2, v2] px (object 1 in frames on object 2), a stable DS (SEDS, or "
+             "LPV-DS with learn.ds=lpvds) of K Gaussians and "
              "object 2's direction [φ1, φ2] coupled by GMR on ||ξ - ξ*||; force constrained motion: the "
-             "manipulator's displacement ξm µm, SEDS, force coupled. *Stable*: every A_k + A_kᵀ negative "
+             "manipulator's displacement ξm µm, the same DS, force coupled. *Stable*: every A_k + A_kᵀ negative "
              "definite (SEDS' global asymptotic stability conditions). The paper's pose alignment target is "
              f"ξ* = {vector(PAPER_TARGET)} px with K = 3 (VII.B.2; its frames' orientation may differ from ours)."),
         Table(["action", "name", "class", "controllers", "demos", "target ξ*", "K", "stable", "grip / glue"], rows)]
@@ -227,7 +228,7 @@ def fig8_blocks(action, segs: list, seed: int) -> list[Block]:
     demo_full = [_frame_coords(s) for s in segs]
     target_full = np.nanmean([_complete(F, s, s.steps - 1, target)[0] for s in segs], axis=0)
     starts = np.array([x[0] - target for x in xs])
-    rolls = action.seds.rollout(starts, 1.0, ROLLOUT_STEPS, certified=True) + target  # (n + 1, m, 3)
+    rolls = action.ds.rollout(starts, 1.0, ROLLOUT_STEPS, certified=True) + target  # (n + 1, m, 3)
     roll_full = [_complete(F, s, 0, rolls[:, i]) for i, s in enumerate(segs)]
     labels = [str(i + 1) for i in range(len(segs))]
     name = action.name
@@ -237,16 +238,16 @@ def fig8_blocks(action, segs: list, seed: int) -> list[Block]:
              f"{plural(len(segs), 'demonstration')} (demos {_ranges(s.demo for s in segs)}, numbered 1–{len(segs)} "
              f"at their "
              f"start points below). Object 1's position is shown in the frames on object 2 ({{RI1}} side view, "
-             f"{{RI2}} mid view); the demonstrations as measured, the SEDS rollouts (dt = 1, at most "
+             f"{{RI2}} mid view); the demonstrations as measured, the DS rollouts (dt = 1, at most "
              f"{ROLLOUT_STEPS} steps) from each demonstration's start state with v1 recovered by the epipolar "
              f"constraint (eq. 11) in the frames of that demonstration's first step. Target ξ* = "
-             f"{vector(target.tolist())} px (magenta), SEDS K = {action.seds.n_components}, "
-             f"stable: {'yes' if action.seds.is_stable() else 'NO'}.")]
+             f"{vector(target.tolist())} px (magenta), {type(action.ds).__name__} K = {action.ds.n_components}, "
+             f"stable: {'yes' if action.ds.is_stable() else 'NO'}.")]
     blocks.append(Figure(f"precision_fig8a_{action.index:02d}.png",
                          view_trajectories(demo_full, roll_full, target_full,
-                                           f"Fig. 8(a) {name}: demonstrations and SEDS rollouts from their starts",
+                                           f"Fig. 8(a) {name}: demonstrations and DS rollouts from their starts",
                                            labels=labels),
-                         f"Fig. 8(a): {name}, demonstrations (solid, numbered) and SEDS rollouts from the same "
+                         f"Fig. 8(a): {name}, demonstrations (solid, numbered) and DS rollouts from the same "
                          "start states (dashed), target ξ* magenta"))
     residual = np.abs(np.concatenate([epipolar_px(F, s.states["Ip1"]) for s in segs]))
     blocks.append(Para(f"Epipolar consistency of the demonstrations' object 1 features: (u2, v2) lies "
@@ -272,7 +273,7 @@ def fig8_blocks(action, segs: list, seed: int) -> list[Block]:
     lo, hi = starts.min(axis=0), starts.max(axis=0)
     span = np.where(hi - lo > 0, hi - lo, np.abs(starts).mean(axis=0) + 1.0)
     offsets = rng.uniform(lo - 0.5 * span, hi + 0.5 * span, size=(RANDOM_STARTS, starts.shape[1]))
-    rand = action.seds.rollout(offsets, 1.0, ROLLOUT_STEPS, certified=True) + target
+    rand = action.ds.rollout(offsets, 1.0, ROLLOUT_STEPS, certified=True) + target
     final = np.linalg.norm(rand[-1] - target, axis=1)
     ok = final < CONVERGED_PX
     settles = [_settle(rand[:, i], target) for i in range(RANDOM_STARTS)]
@@ -288,9 +289,9 @@ def fig8_blocks(action, segs: list, seed: int) -> list[Block]:
                       "to the demonstrations. v1 as in (a), in the frames of the first demonstration's start."),
                Figure(f"precision_fig8b_{action.index:02d}.png",
                       view_trajectories([], rand_full, target_full,
-                                        f"Fig. 8(b) {name}: SEDS rollouts from {RANDOM_STARTS} random starts "
+                                        f"Fig. 8(b) {name}: DS rollouts from {RANDOM_STARTS} random starts "
                                         f"({int(ok.sum())} converge)", ok=ok.tolist()),
-                      f"Fig. 8(b): {name}, SEDS rollouts from random start states (red: not within "
+                      f"Fig. 8(b): {name}, DS rollouts from random start states (red: not within "
                       f"{CONVERGED_PX:g} px of ξ* at the end)")]
 
     # (c) the coupled directional inference
@@ -383,7 +384,7 @@ def fig9_blocks(run_dir: Path, ev: dict, actions: list, settings: dict) -> list[
                        f"{len(states)} steps recorded, {status}. {lifted}"))
     measured = np.array([s["Ip1"] for s in states], float)
     sim = None
-    if action is not None and action.seds is not None:
+    if action is not None and action.ds is not None:
         values = {k: states[0][k] for k in ("Ip1", "Id1", "Ip2", "Id2")}
         try:
             sim = simulate(action, values, n_steps=int(settings.get("max_steps", 120)),
@@ -537,7 +538,7 @@ def precision_blocks(run) -> list[Block]:
         if action.action_class != IMAGE:  # force constrained (Fig. 10a, b, 11c, d) and glue actions
             blocks += [] if study else skill_action_blocks(action, segs)
             continue
-        if action.seds is None or action.coupled is None:
+        if action.ds is None or action.coupled is None:
             continue
         if not segs:
             blocks.append(Para(f"{action.name}: its demonstrations' segments are not in this run's recordings."))
