@@ -160,27 +160,32 @@ def evaluate(model, data, target, box, radius, rng_seed):
 
 
 class CvxpyLPVDS(LPVDS):
-    """The convex LPV-DS baseline: the same position mixture as ``LPVDS`` (same EM, same seed),
-    the gains' constrained least squares solved by cvxpy (semidefinite constraints
-    A_k + A_k^T << -2 eps I, the default conic solver)."""
+    """The convex LPV-DS baseline: the same position mixture as ``LPVDS`` (same EM, same seed), the
+    gains' constrained least squares solved by cvxpy: semidefinite constraints
+    A_k + A_k^T << -2 eps I, the objective as a quadratic form of the stacked gains (its size does
+    not grow with the data), solver Clarabel (interior point; SCS if Clarabel is missing), the
+    fastest and most accurate of the two on these problems."""
 
     def _solve_gains(self, H, Xs, Vs):
         import cvxpy as cp
 
         n, K = H.shape
         d = Xs.shape[1]
-        A = [cp.Variable((d, d)) for _ in range(K)]
-        pred = sum(cp.multiply(H[:, [k]], Xs @ A[k].T) for k in range(K))
-        obj = cp.sum_squares(pred - Vs) / n + (self.reg_A / K) * sum(cp.sum_squares(a) for a in A)
-        cons = [a + a.T << -2.0 * self.eps * np.eye(d) for a in A]
+        Z = (H[:, :, None] * Xs[:, None, :]).reshape(n, K * d)        # prediction = Z @ B.T
+        G = Z.T @ Z / n + (self.reg_A / K) * np.eye(K * d)
+        C = Vs.T @ Z / n
+        B = cp.Variable((d, K * d))
+        obj = cp.sum_squares(B @ np.linalg.cholesky(G)) - 2 * cp.sum(cp.multiply(C, B)) + float(np.sum(Vs ** 2)) / n
+        cons = [B[:, k * d:(k + 1) * d] + B[:, k * d:(k + 1) * d].T << -2.0 * self.eps * np.eye(d) for k in range(K)]
         prob = cp.Problem(cp.Minimize(obj), cons)
-        prob.solve()
+        prob.solve(solver="CLARABEL" if "CLARABEL" in cp.installed_solvers() else "SCS")
         self.solver_ = prob.solver_stats.solver_name
-        ok = prob.status == cp.OPTIMAL
-        return np.array([a.value for a in A]), float(prob.value), int(prob.solver_stats.num_iters or 0), ok
+        A = B.value.reshape(d, K, d).transpose(1, 0, 2)
+        return A, float(prob.value), int(prob.solver_stats.num_iters or 0), prob.status == cp.OPTIMAL
 
 
 def have_cvxpy() -> bool:
+    """Whether cvxpy imports (imported here, before any fit is timed)."""
     try:
         import cvxpy  # noqa: F401
     except ImportError:

@@ -107,16 +107,23 @@ def test_feasible_least_squares_is_returned_as_is():
     assert ok and np.allclose(A[0], A_true, atol=1e-8) and f < 1e-14
 
 
-def test_projection_is_the_nearest_contracting_matrix():
+@pytest.mark.parametrize("d", [2, 3])
+def test_projection_is_the_nearest_contracting_matrix(d):
     rng = np.random.default_rng(5)
-    A = rng.normal(size=(20, 3, 3))
+    A = rng.normal(size=(20, d, d))
+    A[0] = -np.eye(d)  # feasible already: kept
+    A[1] = 0.3 * np.eye(d)  # symmetric part a multiple of I
     P = project_contracting(A, 0.2)
+    assert np.array_equal(P[0], A[0]) and np.allclose(P[1], -0.2 * np.eye(d))
     assert np.all(np.linalg.eigvalsh(P + P.transpose(0, 2, 1)) <= -0.4 + 1e-12)
     assert np.allclose(project_contracting(P, 0.2), P)  # idempotent
     assert np.allclose(P - P.transpose(0, 2, 1), A - A.transpose(0, 2, 1))  # the skew part is kept
+    lam, U = np.linalg.eigh(0.5 * (A + A.transpose(0, 2, 1)))  # the eigen-decomposition's answer
+    expected = (U * np.minimum(lam, -0.2)[:, None, :]) @ U.transpose(0, 2, 1) + 0.5 * (A - A.transpose(0, 2, 1))
+    np.testing.assert_allclose(P, expected, atol=1e-12)
     for k in range(20):  # no feasible matrix is nearer
         for _ in range(20):
-            B = project_contracting(P[k] + 0.3 * rng.normal(size=(3, 3)), 0.2)
+            B = project_contracting(P[k] + 0.3 * rng.normal(size=(d, d)), 0.2)
             assert np.linalg.norm(A[k] - P[k]) <= np.linalg.norm(A[k] - B) + 1e-12
 
 

@@ -119,9 +119,9 @@ def project_contracting(A: np.ndarray, eps: float) -> np.ndarray:
     A_proj : ndarray of shape (..., d, d)
     """
     At = np.swapaxes(A, -1, -2)
-    lam, U = np.linalg.eigh(0.5 * (A + At))
-    sym = (U * np.minimum(lam, -eps)[..., None, :]) @ np.swapaxes(U, -1, -2)
-    return sym + 0.5 * (A - At)
+    S, W = 0.5 * (A + At), 0.5 * (A - At)
+    lam, U = np.linalg.eigh(S)
+    return (U * np.minimum(lam, -eps)[..., None, :]) @ np.swapaxes(U, -1, -2) + W
 
 
 class MixtureDS:

@@ -30,21 +30,23 @@ Design choices
   bounds only on the Cholesky log-diagonals).
 * Initialisation (``init``): "lpvds" (default) starts from the convex LPV-DS solution
   (``workbench.learn.lpvds``): EM on the positions alone, then the gains' constrained least squares
-  for that fixed mixture, solved exactly (the symmetric part's projection floor is 1e-4 so that M_k
-  has a Cholesky factor). SEDS's objective then starts at the LPV-DS optimum and L-BFGS-B moves
-  the mixture and the gains together. "em" (the paper's): sklearn GaussianMixture (EM) on
+  for that fixed mixture (FISTA to a step tolerance of 1e-4, within ~1e-4 of the optimal objective
+  on LASA; the symmetric part's projection floor is 1e-4 so that M_k has a Cholesky factor).
+  SEDS's objective then starts at the LPV-DS optimum and L-BFGS-B moves the mixture and the gains
+  together. "em" (the paper's): sklearn GaussianMixture (EM) on
   [x; xdot]; each EM regression matrix A_k = Sigma^{xdot x} (Sigma^x)^{-1} is projected onto the
   feasible set (symmetric part's eigenvalues clipped to <= -(eps + 0.05), skew part kept).
-* Mixture term (``mixture_weight``, objective "mse"): adds mixture_weight times the mean negative
-  log-likelihood of the positions under the position mixture, which keeps the mixture a density
-  of the demonstrations while the MSE moves it (0 = the paper's MSE).
-* Defaults (init "lpvds", mixture_weight 0.1, max_iter 25) chosen on a validation split of the 30
-  LASA motions (train demos 0-2, validate on demo 3; ``bench/seds_lasa.py`` tests on demos 4-6):
-  of init "lpvds" with mixture_weight 0, 0.1, 0.3, 1 and max_iter 15, 25, 50, the setting with the
-  lowest mean validation velocity RMSE whose median fit time was below the convex LPV-DS
-  baseline's (cvxpy) in the same run: 10.09 mm/s against LPV-DS's 10.37 (50 iterations gave
-  9.94 but took as long as the baseline; 300 iterations 11.19, the EM start with 300 iterations
-  11.58). Long runs overfit the 3-4 demonstrations of a LASA motion.
+* Mixture term (``mixture_weight``, objective "mse", default 0 = the paper's MSE): adds
+  mixture_weight times the mean negative log-likelihood of the positions under the position
+  mixture, which keeps the mixture a density of the demonstrations while the MSE moves it.
+* Defaults (init "lpvds", mixture_weight 0, max_iter 10) chosen on a validation split of the 30
+  LASA motions disjoint from the bench's test demos (``bench/seds_lasa_select.py``: train demos
+  0-2, validate on demo 3; ``bench/seds_lasa.py`` tests on demos 4-6), K = 6: the lowest mean
+  the grid mixture_weight 0 / 0.1 / 0.3 x max_iter 10 / 15 / 25 gave mean validation velocity
+  RMSEs of 10.07-10.43 mm/s (the convex LPV-DS 10.37); this setting tied for the lowest (10.075,
+  against 10.074 for mixture_weight 0.1 with 25 iterations) and is the fastest.
+  Longer runs overfit the 3-4 demonstrations of a LASA motion (300 iterations: 10.1-11.2; the EM
+  start with 300 iterations: 11.6).
 * Numerics: positions (relative to x*) and velocities are divided by one scalar each (their
   overall RMS) before optimisation; a scalar scaling preserves the negative definiteness of
   A_k + A_k^T. Fitted attributes are reported in the original units.
@@ -95,9 +97,9 @@ class SEDS(MixtureDS, JsonModel, BaseEstimator):
     objective : {"mse", "likelihood"}, default="mse"
     random_state : int, RandomState instance or None, default=None
         Seed of the EM initialisation.
-    max_iter : int, default=25
-        Maximum L-BFGS-B iterations (from the LPV-DS start few are needed; the paper's EM start
-        needs hundreds).
+    max_iter : int, default=10
+        Maximum L-BFGS-B iterations (from the LPV-DS start few are needed, and more overfit small
+        data sets, module docstring; the paper's EM start needs hundreds).
     tol : float, default=1e-7
         L-BFGS-B ``ftol`` relative tolerance on the objective.
     eps : float, default=0.1
@@ -117,7 +119,7 @@ class SEDS(MixtureDS, JsonModel, BaseEstimator):
         to held-out demonstrations.
     init : {"lpvds", "em"}, default="lpvds"
         The start of the optimisation (module docstring).
-    mixture_weight : float, default=0.1
+    mixture_weight : float, default=0.0
         Weight of the positions' mean negative log-likelihood added to objective "mse" (module
         docstring); 0 = the paper's MSE.
 
@@ -143,9 +145,9 @@ class SEDS(MixtureDS, JsonModel, BaseEstimator):
     _fitted_attributes = ("priors_", "means_", "covariances_", "A_", "target_")
 
     def __init__(self, n_components: int = 3, objective: str = "mse", random_state=None,
-                 max_iter: int = 25, tol: float = 1e-7, eps: float = 0.1,
+                 max_iter: int = 10, tol: float = 1e-7, eps: float = 0.1,
                  min_std: float = 1e-2, em_max_iter: int = 100, reg_covar: float = 1e-4,
-                 reg_A: float = 1e-3, init: str = "lpvds", mixture_weight: float = 0.1):
+                 reg_A: float = 1e-3, init: str = "lpvds", mixture_weight: float = 0.0):
         self.n_components = n_components
         self.objective = objective
         self.random_state = random_state
@@ -310,7 +312,7 @@ class SEDS(MixtureDS, JsonModel, BaseEstimator):
         d, K = self.d_, self.K_
         if self.init == "lpvds":  # the convex LPV-DS optimum for a fixed position mixture
             priors, mu, Sx, resp = fit_mixture(Xs, K, self.random_state, self.reg_covar, int(self.em_max_iter))
-            A0 = fit_gains(resp, Xs, Vs, float(self.eps), float(self.reg_A), tol=1e-6)[0]
+            A0 = fit_gains(resp, Xs, Vs, float(self.eps), float(self.reg_A), tol=1e-4)[0]
             return priors, mu, Sx, resp, A0, 1e-4
         from sklearn.mixture import GaussianMixture
 
