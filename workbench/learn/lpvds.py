@@ -122,8 +122,9 @@ class LPVDS(MixtureDS, JsonModel, BaseEstimator):
         Ridge weight reg_A * sum_k |A_k|_F^2 / K in scaled units (as SEDS's ``reg_A``).
     max_iter : int, default=5000
         FISTA iterations at most.
-    tol : float, default=1e-9
-        FISTA's relative step tolerance.
+    tol : float, default=1e-6
+        FISTA's relative step tolerance (on the 30 LASA motions within 1e-6 of the optimal
+        objective cvxpy finds, ``bench/seds_lasa.py``).
     em_max_iter : int, default=100
         EM iterations of the position mixture.
     reg_covar : float, default=1e-4
@@ -148,7 +149,7 @@ class LPVDS(MixtureDS, JsonModel, BaseEstimator):
     _fitted_attributes = ("priors_", "means_", "covariances_", "A_", "target_")
 
     def __init__(self, n_components: int = 3, random_state=None, eps: float = 0.1, reg_A: float = 1e-3,
-                 max_iter: int = 5000, tol: float = 1e-9, em_max_iter: int = 100, reg_covar: float = 1e-4):
+                 max_iter: int = 5000, tol: float = 1e-6, em_max_iter: int = 100, reg_covar: float = 1e-4):
         self.n_components = n_components
         self.random_state = random_state
         self.eps = eps
