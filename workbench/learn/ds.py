@@ -13,6 +13,8 @@ rollouts, the gains' stability conditions) on top of a learner's ``responsibilit
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 
 from workbench.learn._checks import check_int
@@ -128,7 +130,44 @@ class MixtureDS:
     """Mixin of the DS learners: ``f(x) = sum_k h_k(x) A_k (x - x*)`` from a learner's fitted
     ``A_`` (K, d, d), ``target_`` (d,) and position mixture (``_position_mixture()``: priors (K,),
     means (K, d), covariances (K, d, d)); Euler rollouts and the certified ``step`` an executor
-    takes."""
+    takes. A learner's ``fit`` is this one: it implements ``_fit_scaled``."""
+
+    def fit(self, trajectories, velocities=None, dt=None, target=None):
+        """Fit the stable dynamical system to demonstrations.
+
+        Parameters
+        ----------
+        trajectories, velocities, dt, target
+            The demonstrations as ``demonstrations`` reads them: positions per demonstration
+            (n_steps_i, n_dims); their velocities, or ``dt`` for finite differences; the
+            attractor x* (default: the mean of the last points).
+
+        Returns
+        -------
+        self
+
+        Raises
+        ------
+        ValueError
+            A hyper-parameter or an input is invalid (the message starts with its name).
+        """
+        self._check_params()
+        t0 = time.perf_counter()
+        X, V, target = demonstrations(trajectories, velocities, dt, target)
+        K = int(self.n_components)
+        if X.shape[0] < K:
+            raise ValueError(f"trajectories: {X.shape[0]} points for n_components={K}")
+        sx, sv = rms_scale(X), rms_scale(V)
+        self._fit_scaled(X / sx, V / sv, sx, sv, target)
+        self.target_ = target
+        self.n_features_in_ = X.shape[1]
+        self.fit_time_ = time.perf_counter() - t0
+        return self
+
+    def _fit_scaled(self, Xs, Vs, sx: float, sv: float, target) -> None:
+        """Fit to positions relative to x* divided by sx and velocities divided by sv; set the
+        learned attributes in the original units."""
+        raise NotImplementedError
 
     def responsibilities(self, X) -> np.ndarray:
         """The components' weights h_k(x) = pi_k N(x; mu_k, Sigma_k) / sum_i pi_i N(x; mu_i, Sigma_i).

@@ -31,13 +31,11 @@ Estimator contract: scikit-learn's; the same ``fit`` / ``predict`` / ``step`` / 
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 from sklearn.base import BaseEstimator
 
 from workbench.learn._checks import check_float, check_int, check_random_state
-from workbench.learn.ds import MixtureDS, demonstrations, project_contracting, rms_scale
+from workbench.learn.ds import MixtureDS, project_contracting
 from workbench.learn.persist import JsonModel
 
 
@@ -169,49 +167,15 @@ class LPVDS(MixtureDS, JsonModel, BaseEstimator):
         check_int("em_max_iter", self.em_max_iter)
         check_float("reg_covar", self.reg_covar)
 
-    def fit(self, trajectories, velocities=None, dt=None, target=None) -> "LPVDS":
-        """Fit the stable dynamical system to demonstrations.
-
-        Parameters
-        ----------
-        trajectories : list of ndarray of shape (n_steps_i, n_dims)
-            Positions per demonstration (a single ndarray of shape (n_steps, n_dims) is one
-            demonstration).
-        velocities : list of ndarray of shape (n_steps_i, n_dims), optional
-            Velocities at the same points; None -> finite differences with ``dt``.
-        dt : float, optional
-            Time step of the trajectories, required when ``velocities`` is None.
-        target : ndarray of shape (n_dims,), optional
-            The attractor x*; None -> the mean of the demonstrations' last points.
-
-        Returns
-        -------
-        self : LPVDS
-
-        Raises
-        ------
-        ValueError
-            A hyper-parameter or an input is invalid (the message starts with its name).
-        """
-        self._check_params()
-        t0 = time.perf_counter()
-        X, V, target = demonstrations(trajectories, velocities, dt, target)
+    def _fit_scaled(self, Xs, Vs, sx, sv, target):
         K = int(self.n_components)
-        if X.shape[0] < K:
-            raise ValueError(f"trajectories: {X.shape[0]} points for n_components={K}")
-        sx, sv = rms_scale(X), rms_scale(V)
-        Xs, Vs = X / sx, V / sv
         priors, means, covs, H = fit_mixture(Xs, K, self.random_state, self.reg_covar, int(self.em_max_iter))
         A, obj, it, ok = self._solve_gains(H, Xs, Vs)
         self.priors_ = np.asarray(priors, float)
         self.means_ = means * sx + target
         self.covariances_ = covs * sx ** 2
         self.A_ = A * (sv / sx)
-        self.target_ = target
-        self.n_features_in_ = X.shape[1]
         self.n_iter_, self.converged_, self.objective_value_ = int(it), bool(ok), float(obj)
-        self.fit_time_ = time.perf_counter() - t0
-        return self
 
     def _solve_gains(self, H, Xs, Vs):
         """Step 2 (scaled units) -> (A, objective, iterations, converged); a subclass may solve

@@ -65,14 +65,13 @@ Design choices
 from __future__ import annotations
 
 import functools
-import time
 
 import numpy as np
 from scipy.optimize import minimize
 from sklearn.base import BaseEstimator
 
 from workbench.learn._checks import check_choice, check_float, check_int, check_random_state
-from workbench.learn.ds import MixtureDS, demonstrations, rms_scale
+from workbench.learn.ds import MixtureDS
 from workbench.learn.gaussian import log_gaussian, log_gaussian_residuals, log_normalize, logsumexp
 from workbench.learn.lpvds import fit_gains, fit_mixture
 from workbench.learn.persist import JsonModel
@@ -177,41 +176,8 @@ class SEDS(MixtureDS, JsonModel, BaseEstimator):
         check_float("mixture_weight", self.mixture_weight)
 
     # ------------------------------------------------------------------ fit
-    def fit(self, trajectories, velocities=None, dt=None, target=None) -> "SEDS":
-        """Fit the stable dynamical system to demonstrations.
-
-        Parameters
-        ----------
-        trajectories : list of ndarray of shape (n_steps_i, n_dims)
-            Positions per demonstration (a single ndarray of shape (n_steps, n_dims) is one
-            demonstration).
-        velocities : list of ndarray of shape (n_steps_i, n_dims), optional
-            Velocities at the same points; None -> finite differences with ``dt``.
-        dt : float, optional
-            Time step of the trajectories, required when ``velocities`` is None.
-        target : ndarray of shape (n_dims,), optional
-            The attractor x*; None -> the mean of the demonstrations' last points.
-
-        Returns
-        -------
-        self : SEDS
-
-        Raises
-        ------
-        ValueError
-            A hyper-parameter or an input is invalid (the message starts with its name).
-        """
-        self._check_params()
-        t0 = time.perf_counter()
-        X, V, target = demonstrations(trajectories, velocities, dt, target)
-        d = X.shape[1]
-        K = int(self.n_components)
-        if X.shape[0] < K:
-            raise ValueError(f"trajectories: {X.shape[0]} points for n_components={K}")
-        sx, sv = rms_scale(X), rms_scale(V)
-        Xs, Vs = X / sx, V / sv
-
-        self.d_, self.K_ = d, K
+    def _fit_scaled(self, Xs, Vs, sx, sv, target):
+        self.d_, self.K_ = Xs.shape[1], int(self.n_components)
         theta0 = self._init_params(Xs, Vs)
         bounds = self._bounds()
         fun = self._mse if self.objective == "mse" else self._nll
@@ -222,8 +188,6 @@ class SEDS(MixtureDS, JsonModel, BaseEstimator):
         self.objective_value_ = float(res.fun)
         self.initial_objective_value_ = float(fun(theta0, Xs, Vs)[0])
         self._export(res.x, sx, sv, target, Xs, Vs)
-        self.fit_time_ = time.perf_counter() - t0
-        return self
 
     # ------------------------------------------------------------------ parameter vector
     def _layout(self):
