@@ -264,7 +264,7 @@ def main(argv=None):
           f"reg_A={LPVDS().reg_A} as SEDS); LPVDS: workbench.learn.lpvds (the same problem, numpy FISTA)")
     if not cvx:
         print("cvxpy is not installed (pip install -e '.[bench]'): the LPV-DS (cvxpy) baseline is skipped, "
-              "its columns are nan")
+              "so is the goal's check (SEDS is compared with LPVDS only)")
     blocks = [m for m in METHODS if (m != "LPV-DS" or cvx) and (m != "GMR" or not args.no_baseline)]
     hdr = f"{'motion':<17}" + "".join(f"| {m + ' vRMSE':>12} {'DTW':>6} {'fit ms':>7} {'conv':>6} " for m in blocks)
     print(hdr)
