@@ -49,7 +49,7 @@ bench: $(BENCH_STAMP)
 	$(BIN)/python bench/amp_hmm.py
 	$(BIN)/python bench/part_bodies.py
 	$(BIN)/python bench/writer.py
-	$(BIN)/python bench/seds_lasa.py
+	$(BIN)/python bench/seds_lasa.py --no-baseline
 
 clean:
 	rm -rf recordings/*/ reports/*/ outputs multirun
