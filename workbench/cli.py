@@ -3,18 +3,30 @@
 A first argument without ``=`` (a file or run directory) becomes ``file=...`` / ``run=...``, so
 ``workbench view demo_000.rrd`` and ``workbench recover demo_000.mcap`` read naturally; for
 learn / evaluate / report, ``experiment=X`` means the newest run of experiment X (``name=X``).
+
+An error in what the user gave (``workbench.errors.WorkbenchError``: a config value, a file, a
+script; a key the config does not have; a missing argument; an unknown verb) is printed as
+``workbench VERB: error: ...`` with a "did you mean" where a close name exists, and the command
+exits 2, without a traceback (``WORKBENCH_DEBUG=1`` re-raises it). Other exceptions are bugs and
+keep their traceback. Before a run's folder exists, `record`'s config is composed and checked
+(``workbench.record.recorder.check_run``), and a ``+key=value`` the structured config does not
+define is refused like a typo.
 """
 
 from __future__ import annotations
 
+import dataclasses
+import difflib
 import importlib
 import os
+import re
 import sys
 
 # the learners' matrices are small: OpenBLAS's threads only wait on each other (seed 000's skills fit in
 # 1.2 s with one thread, 32 s with the default two on a busy 2-core machine); set before numpy loads
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
+from workbench.errors import ConfigError, WorkbenchError  # noqa: E402
 from workbench.experiment import Verb, experiments  # noqa: E402 (after the thread setting)
 from workbench.record.topics import markdown_table  # noqa: E402
 
@@ -35,6 +47,9 @@ VERBS = {
 
 
 NAMED_BY_EXPERIMENT = ("learn", "evaluate", "report")
+CONFIG_NAMES = {"record": "config", "learn": "stage", "evaluate": "stage", "report": "report", "view": "file",
+                "recover": "file", "reproduce": "reproduce", "teleop": "teleop"}  # each app's primary config
+EXIT_USAGE = 2
 
 
 def experiment_verbs() -> dict[str, Verb]:
@@ -58,8 +73,9 @@ def main(argv: list[str] | None = None) -> int:
     verb, args = argv[0], argv[1:]
     extra = experiment_verbs()
     if verb not in VERBS and verb not in extra:
-        print(f"workbench: unknown verb {verb!r}\n\n{usage()}", file=sys.stderr)
-        return 2
+        hint = did_you_mean(verb, [*VERBS, *extra])
+        print(f"workbench: error: unknown verb {verb!r}{hint}\n\n{usage()}", file=sys.stderr)
+        return EXIT_USAGE
     if verb == "topics":
         print(markdown_table())
         return 0
@@ -78,8 +94,106 @@ def main(argv: list[str] | None = None) -> int:
     if verb in NAMED_BY_EXPERIMENT:  # `experiment=X` finds the runs of experiment X, as `record` made them
         args = [f"name={a.split('=', 1)[1]}" if a.startswith("experiment=") else a for a in args]
     sys.argv = [f"workbench {verb}", *args]
-    importlib.import_module(module).main()
+    return run_app(verb, module, args, positional)
+
+
+def did_you_mean(word: str, options) -> str:
+    close = difflib.get_close_matches(word, list(options), n=1)
+    return f" (did you mean {close[0]}?)" if close else ""
+
+
+def run_app(verb: str, module: str, args: list[str], positional: str | None = None) -> int:
+    """Run a verb's Hydra app; an error in what the user gave is one message and exit 2."""
+    debug = os.environ.get("WORKBENCH_DEBUG") == "1" or os.environ.get("HYDRA_FULL_ERROR") == "1"
+    os.environ["HYDRA_FULL_ERROR"] = "1"  # Hydra re-raises the app's errors, so they are reported here
+    try:
+        if verb in CONFIG_NAMES:
+            precheck(verb, args)
+        importlib.import_module(module).main()
+    except Exception as exc:  # noqa: BLE001 - sorted into the user's errors and bugs below
+        message = user_error(exc, verb, positional)
+        if message is None or debug:
+            raise
+        print(f"workbench {verb}: error: {message}", file=sys.stderr)
+        return EXIT_USAGE
     return 0
+
+
+QUOTED = re.compile(r"\[[^\]]*\]|\{[^}]*\}|'[^']*'|\"[^\"]*\"")  # list, dict and string values
+SWEEP_VALUE = re.compile(r",|\b(range|glob|choice|interval)\(")
+
+
+def sweeps(args: list[str]) -> bool:
+    """Whether the command line sweeps (``a=1,2``, ``range(..)``, ``--multirun``) or passes Hydra's
+    own options (``--help``, ``hydra/launcher=...``): then there is no single config to check."""
+    for a in args:
+        key, _, value = a.partition("=")
+        if a.startswith("-") or key.lstrip("+~").startswith("hydra/") or SWEEP_VALUE.search(QUOTED.sub("", value)):
+            return True
+    return False
+
+
+def precheck(verb: str, args: list[str]) -> None:
+    """Compose the verb's config from the command line and check it before Hydra makes a run folder:
+    refuse ``+key`` that no structured node has, and check `record`'s run settings. Skipped for
+    sweeps and Hydra's own options (each job is then checked as it runs)."""
+    if sweeps(args):
+        return
+    from hydra import compose, initialize_config_dir
+    from omegaconf import OmegaConf
+
+    from workbench.apps import CONF_DIR
+    from workbench.experiment import register_configs
+
+    register_configs()
+    plain = [a for a in args if not a.startswith("hydra.")]
+    with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
+        cfg = compose(CONFIG_NAMES[verb], overrides=plain)
+    for arg in plain:
+        if arg.startswith("+") and not arg.startswith("++"):
+            key = arg[1:].split("=", 1)[0]
+            parent_key, _, name = key.rpartition(".")
+            parent = OmegaConf.select(cfg, parent_key) if parent_key else cfg
+            schema = OmegaConf.get_type(parent) if OmegaConf.is_dict(parent) else None
+            if schema is not None and dataclasses.is_dataclass(schema):
+                fields = [f.name for f in dataclasses.fields(schema)]
+                if name not in fields:
+                    raise ConfigError(key, f"not a setting (the {schema.__name__} node has no {name!r}; "
+                                           f"`+` adds keys only to free-form nodes){did_you_mean(name, fields)}")
+    if verb == "record":
+        from workbench.record.recorder import check_run
+
+        check_run(cfg)
+
+
+def user_error(exc: BaseException, verb: str, positional: str | None) -> str | None:
+    """The message of an error in what the user gave, or None (a bug: its traceback is shown)."""
+    from hydra.errors import HydraException, MissingConfigException
+    from omegaconf.errors import MissingMandatoryValue, OmegaConfBaseException
+
+    if isinstance(exc, WorkbenchError):
+        return str(exc)
+    if isinstance(exc, MissingConfigException) and exc.options and exc.missing_cfg_file:
+        group, _, name = exc.missing_cfg_file.rpartition("/")
+        return (f"{group}={name}: no such option; one of {', '.join(exc.options)}"
+                f"{did_you_mean(name, exc.options)}")
+    cause = exc.__cause__ if isinstance(exc, HydraException) and exc.__cause__ is not None else exc
+    if isinstance(cause, MissingMandatoryValue):
+        key = getattr(cause, "full_key", "") or ""
+        usage = f" (workbench {verb} {key.upper()})" if positional and key == positional else ""
+        return f"{key}: a value is required{usage}"
+    if isinstance(cause, OmegaConfBaseException):
+        key = getattr(cause, "full_key", "") or getattr(cause, "key", "") or ""
+        schema = getattr(cause, "object_type", None)
+        first = str(cause).splitlines()[0]
+        if "not in" in first and schema is not None and dataclasses.is_dataclass(schema):
+            name = str(getattr(cause, "key", key))
+            fields = [f.name for f in dataclasses.fields(schema)]
+            return f"{key}: not a setting of {schema.__name__}{did_you_mean(name, fields)}"
+        return f"{key}: {first}" if key and not first.startswith(str(key)) else first
+    if isinstance(exc, HydraException):  # a malformed override, a config that cannot be found
+        return str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+    return None
 
 
 def experiments_table() -> str:

@@ -1,7 +1,12 @@
 """Errors that name what was wrong and where."""
 
 
-class ConfigError(ValueError):
+class WorkbenchError(Exception):
+    """Something the user gave is wrong (a config value, a file, a script): a `workbench` command
+    prints the message, without a traceback, and exits 2 (``WORKBENCH_DEBUG=1`` shows the traceback)."""
+
+
+class ConfigError(WorkbenchError, ValueError):
     """A config value is missing, malformed or unknown; the message starts with its full key."""
 
     def __init__(self, key: str, message: str):
@@ -9,7 +14,7 @@ class ConfigError(ValueError):
         self.key = key
 
 
-class RecordingError(ValueError):
+class RecordingError(WorkbenchError, ValueError):
     """A recording file is missing, unreadable or lacks what was asked for."""
 
 

@@ -9,7 +9,9 @@ import hydra
 from hydra.core.hydra_config import HydraConfig
 
 from workbench.apps import CONF_DIR
+from workbench.errors import WorkbenchError
 from workbench.experiment import record, register_configs
+from workbench.record.rundir import RunDir
 
 register_configs()
 
@@ -19,6 +21,9 @@ def main(cfg) -> None:
     out = Path(HydraConfig.get().runtime.output_dir)
     try:
         run = record(cfg, out)
+    except WorkbenchError:  # a bad setting found as the run started (a part, a module): leave no run folder
+        RunDir(out).discard_if_unrecorded()
+        raise
     except KeyboardInterrupt:
         print(f"\ninterrupted: the files in {out} are finalized up to the interrupt", file=sys.stderr)
         raise SystemExit(130)

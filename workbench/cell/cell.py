@@ -117,6 +117,12 @@ def rigid_tools(cell, specs: dict) -> dict[str, list[Tool]]:
     return tools
 
 
+def check_physics(physics) -> None:
+    """ConfigError unless the physics settings can run."""
+    if not 0 < physics.dt <= 0.01:
+        raise ConfigError("physics.dt", f"got {physics.dt}, expected 0 < dt <= 0.01 s")
+
+
 class Cell:
     """Build from the ``physics`` and ``cell`` config nodes; ``seed`` drives every random choice."""
 
@@ -124,8 +130,7 @@ class Cell:
         # plain dataclasses from here on: DictConfig attribute access is too slow for the step loop
         physics, cell = (OmegaConf.to_object(c) if OmegaConf.is_config(c) else c for c in (physics, cell))
         self.physics, self.cfg = physics, cell
-        if not 0 < physics.dt <= 0.01:
-            raise ConfigError("physics.dt", f"got {physics.dt}, expected 0 < dt <= 0.01 s")
+        check_physics(physics)
         self.client = p.connect(p.DIRECT)
         try:
             self._build(physics, cell, seed)

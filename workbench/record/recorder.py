@@ -17,6 +17,7 @@ from omegaconf import OmegaConf
 from tqdm import tqdm
 
 from workbench.cell import Cell
+from workbench.cell.cell import check_physics
 from workbench.errors import ConfigError, DemoFailed
 from workbench.record.manifest import build_manifest
 from workbench.record.rundir import RunDir
@@ -206,11 +207,17 @@ def record_demo(cfg, demo: int, stem: Path, writer: Writer, teacher, progress=No
             "rrd": str(stem.with_suffix(".rrd")) if cfg.record.rerun else None}
 
 
+def check_run(cfg) -> None:
+    """ConfigError unless a run of ``cfg`` can start (checked before its folder exists, and again here)."""
+    if cfg.demos < 1:
+        raise ConfigError("demos", f"got {cfg.demos}, expected >= 1")
+    check_physics(cfg.physics)
+
+
 def record_run(cfg, out_dir: Path, teacher_for) -> dict:
     """Record ``cfg.demos`` demonstrations into ``out_dir``; writes ``run.json`` as it goes.
     ``teacher_for(demo)``: the (cell config, teacher factory) of demonstration ``demo``."""
-    if cfg.demos < 1:
-        raise ConfigError("demos", f"got {cfg.demos}, expected >= 1")
+    check_run(cfg)
     run_dir = RunDir(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     run = {"experiment": cfg.name, "seed": int(cfg.seed), "demos": []}

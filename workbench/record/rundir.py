@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import json
 import re
+import shutil
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -178,7 +179,16 @@ class RunDir:
         except RecordingError:
             return False
 
+    def discard_if_unrecorded(self) -> bool:
+        """Remove the folder of a run that failed before recording anything (no demo file in it:
+        Hydra's .hydra/ and a log at most), so that nothing finds it as a run; whether it did."""
+        if not self.path.is_dir() or any(self.path.glob("demo_*")):
+            return False
+        shutil.rmtree(self.path, ignore_errors=True)
+        return True
+
     # -- sweeps -------------------------------------------------------------------------------
+
     @property
     def is_sweep(self) -> bool:
         """A `--multirun` sweep: Hydra's multirun.yaml, and jobs with a run.json below it."""

@@ -18,6 +18,7 @@ import pytest
 from tests.conftest import make_config
 from workbench.experiments.amp_hmm import parse
 from workbench.experiments.amp_hmm.executor import SWITCH_S
+from workbench.experiments.amp_hmm.language import Instruction
 from workbench.cell import Cell
 from workbench.cell.kinematics import Kinematics
 from workbench.experiment import for_config
@@ -92,7 +93,7 @@ def _yaw(m) -> float:
 
 def _run(ex, text: str) -> list[dict]:
     """Execute every instruction of a script text (its @point lines become taught points)."""
-    script = parse(text, source="test")
+    script = parse(text, source="test", taught=ex.points)
     ex.points.update(script.points)
     return [ex.execute(instruction, i, "test") for i, instruction in enumerate(script)]
 
@@ -215,7 +216,7 @@ def test_robot_move_puts_the_tcp_on_the_taught_point(shared):
 def test_robot_move_to_an_unknown_point_fails_and_names_the_taught_ones(shared):
     cell, ex = shared
     targets, t0 = [s.target for s in ex.robot.servos], cell.time
-    record = _run(ex, "RobotMove nowhere")[0]
+    record = ex.execute(Instruction("RobotMove", {"point": "nowhere", "speed": None}, 1), 0, "test")  # parse refuses it
     assert record["outcome"] == "failed" and "unknown point 'nowhere'" in record["error"]
     assert ex.points and all(name in record["error"] for name in ex.points)
     assert [s.target for s in ex.robot.servos] == targets and cell.time == t0

@@ -25,6 +25,7 @@ ImageProcessing pose_error
 AdjustWithResult
 ForceControlAxis 6 -4.0 0.5 2.0
 RobotAdjusting
+@point tray_above -260 0 120
 """
 
 
@@ -60,15 +61,25 @@ def test_arguments_are_typed_and_named():
 ])
 def test_errors_name_line_column_and_what_was_expected(line, col, expected):
     with pytest.raises(ScriptError) as err:
-        parse(f"# header\n{line}\n", source="bad.amp")
+        parse(f"# header\n{line}\n", source="bad.amp", taught=["home"])
     e = err.value
     assert (e.source, e.line, e.col) == ("bad.amp", 2, col) and expected in e.expected
     assert str(e).startswith(f"bad.amp:2:{col}: expected ")
 
 
+def test_a_move_to_a_point_nothing_defines_is_an_error_at_its_name():
+    """A RobotMove's point must be an @point line's (anywhere in the script) or a taught one."""
+    with pytest.raises(ScriptError) as err:
+        parse("@point tray_above -260 0 120\nRobotMove tray_abov speed=200\nRobotMove nowhere\n", source="x.amp")
+    assert [(e.line, e.col) for e in err.value.errors] == [(2, 11), (3, 11)]
+    assert "did you mean tray_above?" in err.value.errors[0].expected and "one of tray_above" in str(err.value)
+    assert parse("RobotMove later\n@point later 0 0 10\n").points["later"].xyz == (0.0, 0.0, 10.0)
+    assert parse("RobotMove home\n", taught=["home"]).instructions[0].args["point"] == "home"
+
+
 def test_every_malformed_line_is_reported():
     with pytest.raises(ScriptError) as err:
-        parse("AxisMove 9 1\nRobotMove home\nIO fixture maybe\n\nFoo\n")
+        parse("AxisMove 9 1\nRobotMove home\nIO fixture maybe\n\nFoo\n", taught=["home"])
     assert [p.line for p in err.value.errors] == [1, 3, 5]
     assert err.value.line == 1
 
@@ -114,7 +125,7 @@ def _instructions():
 @given(st.lists(_instructions(), max_size=20))
 def test_scripts_round_trip_through_text(instructions):
     script = Script(tuple(instructions))
-    again = parse(script.text())
+    again = parse(script.text(), taught=[i.args["point"] for i in instructions if i.name == "RobotMove"])
     assert [(i.name, i.args) for i in again] == [(i.name, i.args) for i in instructions]
     assert again.motions == script.motions
 
@@ -128,6 +139,7 @@ LightSource upper 0.5
 @part gear
 @skill insert1
 ForceControlAxis 6 -4.0 0.5 2.0
+@point tray_above -260 0 120
 """
 
 
@@ -151,7 +163,7 @@ def test_directives_label_the_instructions_that_follow():
 ])
 def test_malformed_directives_name_line_column_and_what_was_expected(line, col, expected):
     with pytest.raises(ScriptError) as err:
-        parse(f"RobotMove home\n{line}\nRobotMove home\n", source="bad.amp")
+        parse(f"RobotMove home\n{line}\nRobotMove home\n", source="bad.amp", taught=["home"])
     e = err.value
     assert (e.source, e.line, e.col) == ("bad.amp", 2, col) and expected in e.expected
     assert str(e).startswith(f"bad.amp:2:{col}: expected ") and len(e.errors) == 1
@@ -175,7 +187,7 @@ def test_script_like_text_parses_or_fails_with_a_structured_error(text):
 def test_labelled_scripts_round_trip_through_text(labelled):
     instructions = [replace(i, skill=s, part=p) for i, s, p in labelled]
     script = Script(tuple(instructions))
-    again = parse(script.text())
+    again = parse(script.text(), taught=[i.args["point"] for i in instructions if i.name == "RobotMove"])
     key = lambda i: (i.name, i.args, i.skill, i.part)  # noqa: E731 - equal up to line numbers
     assert list(map(key, again)) == list(map(key, instructions))
     assert again.text() == script.text()

@@ -26,6 +26,7 @@ LightSource upper 0.5
 AxisMove 5 -12.5
 IO aemm on
 IO manipulator off
+@point tray_above -260 0 120
 """
 GEAR = """@part gear
 @skill alignment

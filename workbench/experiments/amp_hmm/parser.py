@@ -23,6 +23,7 @@ import re
 from dataclasses import dataclass, replace
 from pathlib import Path
 
+from workbench.errors import WorkbenchError
 from workbench.experiments.amp_hmm.config import SKILLS
 from workbench.experiments.amp_hmm.language import (
     AXIS_MOTION,
@@ -53,7 +54,7 @@ class Problem:
         return f"{self.source}:{self.line}:{self.col}: expected {self.expected}"
 
 
-class ScriptError(ValueError):
+class ScriptError(WorkbenchError, ValueError):
     """A malformed script; ``.source``, ``.line``, ``.col``, ``.expected`` of the first problem,
     ``.errors`` all of them (one per malformed line)."""
 
@@ -193,8 +194,10 @@ def _parse_line(text: str, number: int) -> Instruction | tuple[str, str] | Point
     return Instruction(spec.name, args, number)
 
 
-def parse(text: str, source: str = "<string>") -> Script:
-    """A script from its text; raises ScriptError naming every malformed line."""
+def parse(text: str, source: str = "<string>", taught=()) -> Script:
+    """A script from its text; raises ScriptError naming every malformed line, and every RobotMove
+    to a point neither an ``@point`` line of the script nor ``taught`` (names taught before it, as a
+    pendant's) defines."""
     instructions, errors = [], []
     labels = {d: "" for d in DIRECTIVES}  # the current @part / @skill
     points: dict[str, tuple[Point, int]] = {}  # name -> (point, line)
@@ -213,9 +216,24 @@ def parse(text: str, source: str = "<string>") -> Script:
             labels[parsed[0]] = parsed[1]
         elif parsed is not None:
             instructions.append(replace(parsed, **labels))
+    errors += _undefined_points(instructions, {**dict.fromkeys(taught), **points}, text.splitlines(), source)
     if errors:
-        raise ScriptError(errors)
+        raise ScriptError(sorted(errors, key=lambda e: (e.line, e.col)))
     return Script(tuple(instructions), source, {n: p for n, (p, _) in points.items()})
+
+
+def _undefined_points(instructions, points: dict, lines: list[str], source: str) -> list[Problem]:
+    """A Problem for each RobotMove to a point no ``@point`` line defines (anywhere in the script)."""
+    out = []
+    for ins in instructions:
+        name = ins.args.get("point") if ins.name == "RobotMove" else None
+        if name is not None and name not in points:
+            text = lines[ins.line - 1].split("#", 1)[0]
+            col = text.index(name, text.index("RobotMove") + len("RobotMove")) + 1
+            defined = f"one of {', '.join(points)}" if points else "none is defined"
+            out.append(Problem(source, ins.line, col, f"point: a point an @point line defines ({defined})"
+                               + _did_you_mean(name, points)))
+    return out
 
 
 def parse_file(path) -> Script:
