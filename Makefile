@@ -50,6 +50,7 @@ bench: $(BENCH_STAMP)
 	$(BIN)/python bench/part_bodies.py
 	$(BIN)/python bench/writer.py
 	$(BIN)/python bench/microscope_pixels.py
+	$(BIN)/python bench/pipeline.py
 	$(BIN)/python bench/seds_lasa.py --no-baseline
 
 clean:
