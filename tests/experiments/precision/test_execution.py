@@ -35,7 +35,7 @@ def move_out() -> Action:
     motions = [m - m[-1] for m in motions]  # eq. 9
     velocities = [np.vstack([np.diff(m, axis=0), np.zeros((1, 3))]) for m in motions]
     action = Action(8, "needle move out", "force_constrained", ["m2"], target=target.tolist())
-    action.seds = SEDS(2, objective="mse", random_state=0, max_iter=200).fit(motions, velocities=velocities,
+    action.ds = SEDS(2, objective="mse", random_state=0, max_iter=200).fit(motions, velocities=velocities,
                                                                              target=np.zeros(3))
     action.coupled = CoupledGMR(3, random_state=0).fit(motions, forces, target=np.zeros(3))
     return action

@@ -64,7 +64,7 @@ def simulate(action, values: dict, n_steps: int = 200, eps: float = 0.3) -> dict
     xs, pxs, thetas = [xi], [np.asarray(values["Ip1"], float)], [np.asarray(values["Id2"], float)]
     current = dict(values)
     for _ in range(n_steps):
-        x_next = action.seds.step(x[None])[0]
+        x_next = action.ds.step(x[None])[0]
         px, theta = image_references(action, F, current, x_next)
         current = {**current, "Ip1": px.tolist(), "Id2": theta.tolist()}
         xs.append(x_next + target)
@@ -104,7 +104,7 @@ def force_references(action, method, x, f, floor: float, leaving: bool = False) 
     force error now), the desired force sent for the next step and its σ_f. The desired forces are
     the coupled inference's; for an action that leaves its start contact (``leaving``, see ``starts_leaving``),
     no more than the preload left (``released_preload``)."""
-    x_next = action.seds.step(x[None])[0]
+    x_next = action.ds.step(x[None])[0]
     f_now, cov = action.coupled.infer(x, return_cov=True)
     f_ref, cov_next = action.coupled.infer(x_next, return_cov=True)
     if leaving:
@@ -117,7 +117,7 @@ def starts_leaving(action, floor: float) -> bool:
     """Whether the learned action starts in a contact its motion leaves (``leaves_contact``), judged
     at its start state ξm = 0 (x = −ξm*): the DS's first step against the desired force there."""
     x0 = -np.asarray(action.target, float)
-    return leaves_contact(action.seds.step(x0[None])[0] - x0, action.coupled.infer(x0), floor)
+    return leaves_contact(action.ds.step(x0[None])[0] - x0, action.coupled.infer(x0), floor)
 
 
 class SkillExecutor:
@@ -191,7 +191,7 @@ class SkillExecutor:
             xi, _ = image_state(F, *(np.asarray(values[k]) for k in ("Ip1", "Id1", "Ip2", "Id2")))
             log.state(values, xi=xi.tolist(), **ref)
             x = xi - target
-            x_next = action.seds.step(x[None])[0]
+            x_next = action.ds.step(x[None])[0]
             if np.linalg.norm(x_next - x) < ev.stop_threshold:
                 return {"ok": True, "steps": t, "final_xi": xi.tolist(), "error_px": (xi - target).tolist()}
             px, theta = image_references(action, F, values, x_next)
