@@ -78,10 +78,11 @@ def made_once(tmp_path_factory, name: str, make) -> Path:
 
 @pytest.fixture(scope="session")
 def recorded_run(tmp_path_factory) -> Path:
-    """A real run of the default experiment: 2 scripted demonstrations, seed 0."""
+    """A real run of the default experiment: 2 scripted demonstrations, seed 0, recorded at once
+    (``jobs=2``: two worker processes; tests/record/test_parallel.py compares it with a serial run)."""
     from workbench.experiment import record as record_run
 
-    out = made_once(tmp_path_factory, "run", lambda out: record_run(make_config("demos=2", "seed=0"), out))
+    out = made_once(tmp_path_factory, "run", lambda out: record_run(make_config("demos=2", "seed=0", "jobs=2"), out))
     assert json.loads((out / "run.json").read_text())["demos"]
     return out
 
@@ -116,12 +117,12 @@ def cli_recorded_run(tmp_path_factory) -> tuple[Path, str]:
     return out, (out / "stdout.txt").read_text()
 
 
-def record_learn_evaluate(work: Path, *overrides: str) -> Path:
+def record_learn_evaluate(work: Path, *overrides: str, evaluate: tuple[str, ...] = ()) -> Path:
     """A seed 001 run made as a user makes it: `workbench record OVERRIDES` into ``work``, then
-    `workbench learn` and `workbench evaluate` on it (the run's recorded settings apply)."""
+    `workbench learn` and `workbench evaluate EVALUATE` on it (the run's recorded settings apply)."""
     workbench("record", *overrides, f"hydra.run.dir={work}", cwd=work)
     workbench("learn", f"run={work}", cwd=work)
-    workbench("evaluate", f"run={work}", cwd=work)
+    workbench("evaluate", f"run={work}", *evaluate, cwd=work)
     return work
 
 

@@ -4,6 +4,7 @@ PNG checks, and the teleop key-script runner."""
 
 from __future__ import annotations
 
+import hashlib
 from pathlib import Path
 
 import cv2
@@ -74,6 +75,28 @@ def amp_segments(seed: int = 0, demos_per_part: int = 2) -> list[Segment]:
 def run_demos(run_dir) -> list[Path]:
     """A run directory's demo_NNN.mcap files, in order."""
     return sorted(run_dir.glob("demo_*.mcap"))
+
+
+def payload_hashes(path) -> dict[str, tuple[int, str]]:
+    """topic -> (messages, SHA-256 of every message's log time, sequence and data) of an MCAP file:
+    what two recordings of the same demonstration must share (the manifest's creation time and
+    any path in it may differ)."""
+    out = {}
+    with Recording.open(path) as rec:
+        for topic in sorted(rec.topics):
+            h, n = hashlib.sha256(), 0
+            for _, _, msg in rec._reader.iter_messages(topics=[topic]):
+                h.update(msg.log_time.to_bytes(8, "little") + msg.sequence.to_bytes(4, "little") + msg.data)
+                n += 1
+            out[topic] = (n, h.hexdigest())
+    return out
+
+
+def config_lines_differing(a, b) -> list[str]:
+    """The lines of recording ``a``'s config attachment that recording ``b``'s lacks, and back."""
+    with Recording.open(a) as ra, Recording.open(b) as rb:
+        la, lb = (r.attachment("config.yaml").decode().splitlines() for r in (ra, rb))
+    return sorted(set(la) ^ set(lb))
 
 
 # --- report figures -----------------------------------------------------------------------------

@@ -213,6 +213,10 @@ class Config:
     seed: int = 0
     demos: int = 3  # demonstrations per run
     out_dir: str = "recordings"
+    # demonstrations recorded at once, each in its own process with its own writer, with the files
+    # of one after another; 0 = the cores available, shared among the jobs a parallel launcher (or
+    # `workbench reproduce`) runs at once (workbench.apps.jobs); 1 = one at a time in this process
+    jobs: int = 0
     physics: PhysicsConfig = field(default_factory=PhysicsConfig)
     cell: CellConfig = field(default_factory=CellConfig)
     demo: DemoConfig = field(default_factory=DemoConfig)
@@ -230,6 +234,9 @@ class StageConfig:
     run: str = ""  # a run or sweep directory; empty = newest run of `name`
     name: str = "pick_insert"
     recordings_dir: str = "recordings"
+    # evaluation runs (closed-loop seeds, skill executions, the insertion study's runs) made at
+    # once, as `workbench record`'s jobs (its results the same as one after another)
+    jobs: int = 0
     learn: LearnConfig = field(default_factory=LearnConfig)
     evaluate: EvaluateConfig = field(default_factory=EvaluateConfig)
 

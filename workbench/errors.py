@@ -6,7 +6,10 @@ class ConfigError(ValueError):
 
     def __init__(self, key: str, message: str):
         super().__init__(f"{key}: {message}")
-        self.key = key
+        self.key, self.message = key, message
+
+    def __reduce__(self):  # raised in a worker process, it comes back whole
+        return type(self), (self.key, self.message)
 
 
 class RecordingError(ValueError):

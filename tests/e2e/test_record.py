@@ -1,14 +1,12 @@
 """`workbench record` as a user runs it (`demos=1`, the command line's recording shared by the session):
 what it prints, and the same payloads as the same seed recorded in this process."""
 
-import hashlib
-
 import pytest
 
 from tests.conftest import make_config
+from tests.helpers import payload_hashes as _payload_hash
 from tests.helpers import run_demos as _demos
 from workbench.experiment import record as record_run
-from workbench.record.reader import Recording
 
 pytestmark = pytest.mark.slow
 
@@ -17,15 +15,6 @@ def test_record_prints_where_the_files_are(cli_recorded_run):
     run_dir, stdout = cli_recorded_run  # the command exited 0
     assert f"rerun {run_dir}/demo_000.rrd" in stdout and "demo_000.mcap" in stdout
     assert (run_dir / ".hydra" / "config.yaml").exists()
-
-
-def _payload_hash(path) -> str:
-    h = hashlib.sha256()
-    with Recording.open(path) as rec:
-        for topic in sorted(rec.topics):
-            for _, channel, msg in rec._reader.iter_messages(topics=[topic]):
-                h.update(topic.encode() + msg.log_time.to_bytes(8, "little") + msg.data)
-    return h.hexdigest()
 
 
 def test_same_seed_same_payloads_other_seed_differs(recorded_run, cli_recorded_run, tmp_path):

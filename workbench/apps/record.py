@@ -9,6 +9,7 @@ import hydra
 from hydra.core.hydra_config import HydraConfig
 
 from workbench.apps import CONF_DIR
+from workbench.apps.jobs import job_processes
 from workbench.experiment import record, register_configs
 
 register_configs()
@@ -17,6 +18,7 @@ register_configs()
 @hydra.main(config_path=CONF_DIR, config_name="config", version_base="1.3")
 def main(cfg) -> None:
     out = Path(HydraConfig.get().runtime.output_dir)
+    cfg.jobs = job_processes(cfg.jobs)  # 0: this job's share of the cores
     try:
         run = record(cfg, out)
     except KeyboardInterrupt:

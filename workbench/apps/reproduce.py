@@ -9,7 +9,6 @@ then a table of them and where the reports are."""
 
 from __future__ import annotations
 
-import os
 import subprocess
 import sys
 import threading
@@ -24,17 +23,10 @@ import hydra
 from workbench.apps import CONF_DIR
 from workbench.errors import ConfigError
 from workbench.experiment import Protocol, experiments, register_configs
+from workbench.parallel import cores, resolve_jobs
 
 register_configs()
 SIZES = ("quick", "full")
-
-
-def cores() -> int:
-    """The cores this process may run on."""
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:  # not on Linux
-        return os.cpu_count() or 1
 
 
 @dataclass
@@ -56,12 +48,19 @@ class Chain:
     stages: list[Stage] = field(default_factory=list)
 
 
-def plan(protocols: list[Protocol], size: str, out_dir: Path, reports_dir: Path, stamp: str) -> list[Chain]:
+PARALLEL_STAGES = ("record", "evaluate")  # the stages whose units (demos, evaluation runs) take `jobs=`
+
+
+def plan(protocols: list[Protocol], size: str, out_dir: Path, reports_dir: Path, stamp: str,
+         stage_jobs: int = 0) -> list[Chain]:
+    """Each preset's stages; ``stage_jobs`` > 0: the ``jobs=`` of its record and evaluate stages."""
     chains = []
     for protocol in protocols:
         run_dir = out_dir / protocol.preset / f"reproduce_{size}_{stamp}"
         chain = Chain(protocol, run_dir)
         for stage, args in protocol.commands(size, run_dir, reports_dir):
+            if stage_jobs and stage in PARALLEL_STAGES:
+                args = [*args, f"jobs={stage_jobs}"]
             chain.stages.append(Stage(protocol.preset, stage, args, run_dir / f"{stage}.log"))
         chains.append(chain)
     return chains
@@ -111,12 +110,14 @@ def select(presets: list[str]) -> list[Protocol]:
 def main(cfg) -> None:
     if cfg.size not in SIZES:
         raise ConfigError("size", f"got {cfg.size!r}, expected one of: {', '.join(SIZES)}")
-    if cfg.jobs < 0:
-        raise ConfigError("jobs", f"got {cfg.jobs}, expected >= 0 (0 = the cores available)")
-    jobs = cfg.jobs or cores()
-    chains = plan(select(list(cfg.presets)), cfg.size, Path(cfg.out_dir), Path(cfg.reports_dir),
-                  datetime.now().strftime("%Y-%m-%d_%H-%M-%S"))
-    print(f"reproduce, size {cfg.size}: {len(chains)} presets, {jobs} at once")
+    protocols = select(list(cfg.presets))
+    jobs = resolve_jobs(cfg.jobs, len(protocols))
+    # the cores shared among the presets that run at once: each stage's demos and runs take its share
+    stage_jobs = max(1, cores() // jobs)
+    chains = plan(protocols, cfg.size, Path(cfg.out_dir), Path(cfg.reports_dir),
+                  datetime.now().strftime("%Y-%m-%d_%H-%M-%S"), stage_jobs)
+    print(f"reproduce, size {cfg.size}: {len(chains)} presets, {jobs} at once, "
+          f"{stage_jobs} process{'es' if stage_jobs > 1 else ''} each for their demos and evaluation runs")
     for chain in chains:
         for stage in chain.stages:
             print(f"  workbench {' '.join(stage.args)}")

@@ -13,6 +13,7 @@ from pathlib import Path
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
+from workbench.apps.jobs import job_processes
 from workbench.errors import ConfigError
 from workbench.experiment import structured
 from workbench.record.rundir import RunDir
@@ -68,7 +69,9 @@ def run_stage(cfg, verb: str, work, wrote: str) -> None:
     logging.getLogger("hmmlearn").setLevel(logging.ERROR)
     overrides = list(HydraConfig.get().overrides.task)
     print(describe_overrides(overrides))
+    jobs = job_processes(cfg.jobs)
     for run_dir in stage_runs(cfg):
         job = job_config(run_dir, cfg, overrides)
+        job.jobs = jobs  # how it runs now, not how the run was recorded
         print(f"{verb} {run_dir} (seed {job.seed}):")
         print(f"{wrote} in {work(run_dir, job)}")

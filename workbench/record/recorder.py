@@ -7,10 +7,9 @@ closed with ``outcome: interrupted`` and both files are finalized with every ste
 
 from __future__ import annotations
 
-import signal
-import threading
-from contextlib import contextmanager
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Any, Callable, Sequence
 
 import numpy as np
 from omegaconf import OmegaConf
@@ -18,6 +17,7 @@ from tqdm import tqdm
 
 from workbench.cell import Cell
 from workbench.errors import ConfigError, DemoFailed
+from workbench.parallel import StopRequest, resolve_jobs, run_parallel, stop_between_steps
 from workbench.record.manifest import build_manifest
 from workbench.record.rundir import RunDir
 from workbench.record.writer import Writer
@@ -109,39 +109,6 @@ class Sampler:
         self.emit("/log", {"level": level, "message": message, "name": "workbench.record"})
 
 
-class StopRequest:
-    """Ctrl-C / SIGTERM while recording. The first signal is only noted, and acted on between
-    physics steps, so a step, its samples and their writes to the writer are never cut in half
-    (blocking the signal would not do: another thread may take it); a second one stops at once."""
-
-    def __init__(self):
-        self.signal: int | None = None
-
-    def check(self) -> None:
-        if self.signal is not None:
-            raise KeyboardInterrupt(f"signal {self.signal}")
-
-
-@contextmanager
-def stop_between_steps():
-    stop = StopRequest()
-    if threading.current_thread() is not threading.main_thread():
-        yield stop
-        return
-
-    def handler(signum, frame):
-        if stop.signal is not None:
-            raise KeyboardInterrupt(f"signal {signum} (second)")
-        stop.signal = signum
-
-    previous = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
-    try:
-        yield stop
-    finally:
-        for s, h in previous.items():
-            signal.signal(s, h)
-
-
 def record_demo(cfg, demo: int, stem: Path, writer: Writer, teacher, progress=None,
                 stop: StopRequest | None = None, live: str = "") -> dict:
     """Record one demonstration to ``stem``.mcap and ``stem``.rrd; returns its summary.
@@ -206,27 +173,78 @@ def record_demo(cfg, demo: int, stem: Path, writer: Writer, teacher, progress=No
             "rrd": str(stem.with_suffix(".rrd")) if cfg.record.rerun else None}
 
 
+@dataclass(frozen=True)
+class Take:
+    """One recording to make: ``record_demo``'s config, demo number, file stem and teacher."""
+
+    cfg: Any
+    demo: int
+    stem: Path
+    teacher: tuple  # (cell config, teacher factory), as ``Experiment.teacher`` returns it
+
+
+def _record_take(take: Take, stop: StopRequest) -> dict:
+    """One take in a worker process, with a writer process of its own."""
+    with Writer(take.cfg.record.queue_size) as writer:
+        return record_demo(take.cfg, take.demo, take.stem, writer, take.teacher, stop=stop)
+
+
+def record_takes(takes: Sequence[Take], jobs: int, desc: str, unit: str = "demo",
+                 done: Callable[[int, dict], None] | None = None) -> list[dict]:
+    """Record every take; their summaries in order. ``jobs`` (0 = the cores available) takes at a
+    time, each in its own process with its own writer, or with ``jobs=1`` one after another in
+    this process through one writer; the files and summaries are the same either way (each
+    take's random streams derive from its config's seed and its demo number only).
+
+    ``done(i, summary)`` is called as each take ends. Ctrl-C / SIGTERM: every take in progress
+    ends between physics steps with its files finalized, no further take starts, then
+    KeyboardInterrupt; an error in a take lets the others in progress end, then is raised
+    naming the take's demo."""
+    jobs = resolve_jobs(jobs, len(takes))
+    if jobs > 1:
+        return run_parallel(_record_take, takes, jobs, desc, unit, label=lambda i: f"demo {takes[i].demo}",
+                            done=done)
+    out = []
+    with stop_between_steps() as stop, Writer(takes[0].cfg.record.queue_size if takes else 256) as writer:
+        progress = tqdm(takes, desc=desc, unit=unit)
+        try:
+            for i, take in enumerate(progress):
+                stop.check()
+                try:
+                    summary = record_demo(take.cfg, take.demo, take.stem, writer, take.teacher, progress, stop)
+                except Exception as exc:
+                    exc.add_note(f"in demo {take.demo}")
+                    raise
+                out.append(summary)
+                if done is not None:
+                    done(i, summary)
+            stop.check()
+        finally:
+            progress.close()
+    return out
+
+
 def record_run(cfg, out_dir: Path, teacher_for) -> dict:
-    """Record ``cfg.demos`` demonstrations into ``out_dir``; writes ``run.json`` as it goes.
+    """Record ``cfg.demos`` demonstrations into ``out_dir`` (``cfg.jobs`` at a time); writes
+    ``run.json`` as each ends (its demos in demo order, the same as a serial run's).
     ``teacher_for(demo)``: the (cell config, teacher factory) of demonstration ``demo``."""
     if cfg.demos < 1:
         raise ConfigError("demos", f"got {cfg.demos}, expected >= 1")
     run_dir = RunDir(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     run = {"experiment": cfg.name, "seed": int(cfg.seed), "demos": []}
-    with stop_between_steps() as stop, Writer(cfg.record.queue_size) as writer:
-        progress = tqdm(range(cfg.demos), desc=f"record {cfg.name}", unit="demo")
-        try:
-            for demo in progress:
-                stop.check()
-                run["demos"].append(record_demo(cfg, demo, run_dir.demo_stem(demo), writer, teacher_for(demo),
-                                                progress, stop))
-                run_dir.write_summary(run)
-            stop.check()
-        except BaseException:
-            run["interrupted"] = True
-            run_dir.write_summary(run)
-            raise
-        finally:
-            progress.close()
+    takes = [Take(cfg, demo, run_dir.demo_stem(demo), teacher_for(demo)) for demo in range(cfg.demos)]
+
+    def done(i: int, summary: dict) -> None:
+        run["demos"] = sorted([*run["demos"], summary], key=lambda d: d["demo"])
+        run_dir.write_summary(run)
+
+    try:
+        record_takes(takes, int(cfg.jobs), f"record {cfg.name}", "demo", done)
+    except BaseException as exc:
+        run["interrupted"] = True
+        if not isinstance(exc, KeyboardInterrupt):  # where: the first note ("in demo 2 ...")
+            run["error"] = f"{type(exc).__name__}: {exc}" + "".join(f" ({n})" for n in getattr(exc, "__notes__", [])[:1])
+        run_dir.write_summary(run)
+        raise
     return run

@@ -32,7 +32,6 @@ from pathlib import Path
 
 import numpy as np
 from omegaconf import OmegaConf
-from tqdm import tqdm
 
 from workbench.cell import Cell
 from workbench.errors import ConfigError
@@ -43,9 +42,8 @@ from workbench.experiments.amp_hmm.language import Instruction, Script
 from workbench.experiments.amp_hmm.parser import parse
 from workbench.experiments.amp_hmm.skills import load_lengths, skill_sequences
 from workbench.experiments.amp_hmm.teacher import AmpTeacher
-from workbench.record.recorder import record_demo, stop_between_steps
+from workbench.record.recorder import Take, record_takes
 from workbench.record.rundir import RunDir
-from workbench.record.writer import Writer
 
 DEMO_OFFSET = 1000  # closed-loop seed s records as demo 1000 + s
 
@@ -145,18 +143,16 @@ def bound_scripts(generated: dict[str, list[int]], taught: Script,
 
 
 def _run_seeds(cfg, script_path: Path, out_dir: Path, stem: str, n_seeds: int, what: str) -> list[dict]:
-    runs = []
+    """Closed-loop seeds 0..n_seeds-1 of ``script_path``, ``cfg.jobs`` at a time."""
     loop_cfg = loop_config(cfg, str(script_path))
-    with stop_between_steps() as stop, Writer(cfg.record.queue_size) as writer:
-        for s in tqdm(range(n_seeds), desc=what, unit="seed"):
-            summary = record_demo(loop_cfg, DEMO_OFFSET + s, out_dir / f"{stem}_{s:02d}", writer,
-                                  AmpDemo.teacher(loop_cfg, DEMO_OFFSET + s), stop=stop)
-            runs.append({"seed": s, "success": summary["outcome"] == "success", "outcome": summary["outcome"],
-                         "lateral_error_mm": summary.get("lateral_error_m", float("nan")) * 1e3,
-                         "depth_mm": summary.get("depth_m", float("nan")) * 1e3,
-                         "yaw_error_deg": summary.get("yaw_error_deg"),
-                         "failed_instruction": summary.get("failed_instruction"), "mcap": summary["mcap"]})
-    return runs
+    takes = [Take(loop_cfg, DEMO_OFFSET + s, out_dir / f"{stem}_{s:02d}", AmpDemo.teacher(loop_cfg, DEMO_OFFSET + s))
+             for s in range(n_seeds)]
+    return [{"seed": s, "success": summary["outcome"] == "success", "outcome": summary["outcome"],
+             "lateral_error_mm": summary.get("lateral_error_m", float("nan")) * 1e3,
+             "depth_mm": summary.get("depth_m", float("nan")) * 1e3,
+             "yaw_error_deg": summary.get("yaw_error_deg"),
+             "failed_instruction": summary.get("failed_instruction"), "mcap": summary["mcap"]}
+            for s, summary in enumerate(record_takes(takes, int(cfg.jobs), what, "seed"))]
 
 
 def _rate(runs: list[dict]) -> float:

@@ -11,12 +11,12 @@ executed under each attitude setting with each stiffness modulation method, ever
 
 from __future__ import annotations
 
+import copy
 import csv
 from pathlib import Path
 
 import numpy as np
 from omegaconf import OmegaConf
-from tqdm import tqdm
 
 from workbench.control.stiffness import METHODS
 from workbench.errors import ConfigError
@@ -24,9 +24,8 @@ from workbench.experiment import structured
 from workbench.experiments.precision.execution import executor_teacher
 from workbench.experiments.precision.table1 import DEMO_OFFSET
 from workbench.record.reader import Recording
-from workbench.record.recorder import record_demo, stop_between_steps
+from workbench.record.recorder import Take, record_takes
 from workbench.record.rundir import RunDir
-from workbench.record.writer import Writer
 
 COLUMNS = ("method", "attitude", "seed", "time_steps", "max_force_error_mN", "success")
 # Table II of seed 001: insertion time steps and max force error (mN) per method and attitude
@@ -88,18 +87,19 @@ def run_study(run_dir: Path, job) -> list[dict]:
                           f"{', '.join(ev.attitude_settings)}")
     plan = [(name, list(ev.attitude_settings[name]), method, i) for name in ev.attitudes
             for method in ev.stiffness_methods for i in range(int(ev.executions))]
+    takes = []
+    for name, setting, method, i in plan:
+        run_cfg = copy.deepcopy(cfg)  # each run its own method and attitude (runs may record at once)
+        run_cfg.evaluate.stiffness_method, run_cfg.evaluate.attitude = method, setting
+        takes.append(Take(run_cfg, DEMO_OFFSET + i, out_dir / f"{method}_{name}_{i:02d}", executor_teacher(run_cfg)))
     rows = []
-    with stop_between_steps() as stop, Writer(cfg.record.queue_size) as writer:
-        for name, setting, method, i in tqdm(plan, desc="insertion study", unit="run"):
-            cfg.evaluate.stiffness_method, cfg.evaluate.attitude = method, setting
-            summary = record_demo(cfg, DEMO_OFFSET + i, out_dir / f"{method}_{name}_{i:02d}", writer,
-                                      executor_teacher(cfg), stop=stop)
-            metrics = insertion_metrics(summary["mcap"])
-            rows.append({"method": method, "attitude": name, "seed": int(cfg.seed), "run": i,
-                         "setting": setting, "reached": summary.get("start", {}).get("attitude"),
-                         **metrics, "success": succeeded(summary, metrics, depth, ev),
-                         "height_mm": summary.get("height_mm"), "lateral_um": summary.get("lateral_um"),
-                         "mcap": summary["mcap"]})
+    for (name, setting, method, i), summary in zip(plan, record_takes(takes, int(cfg.jobs), "insertion study", "run")):
+        metrics = insertion_metrics(summary["mcap"])
+        rows.append({"method": method, "attitude": name, "seed": int(cfg.seed), "run": i,
+                     "setting": setting, "reached": summary.get("start", {}).get("attitude"),
+                     **metrics, "success": succeeded(summary, metrics, depth, ev),
+                     "height_mm": summary.get("height_mm"), "lateral_um": summary.get("lateral_um"),
+                     "mcap": summary["mcap"]})
     return rows
 
 

@@ -11,14 +11,12 @@ from pathlib import Path
 
 import numpy as np
 from omegaconf import OmegaConf
-from tqdm import tqdm
 
 from workbench.experiment import structured
 from workbench.experiments.precision.execution import executor_teacher
 from workbench.record.reader import Recording
-from workbench.record.recorder import record_demo, stop_between_steps
+from workbench.record.recorder import Take, record_takes
 from workbench.record.rundir import RunDir
-from workbench.record.writer import Writer
 
 VIEWS = ("side", "mid")
 DEMO_OFFSET = 1000
@@ -62,13 +60,10 @@ def run_executions(run_dir: Path, job, n: int) -> list[dict]:
     cfg.demo.skill = str(RunDir(run_dir).skill)
     out_dir = RunDir(run_dir).executions
     out_dir.mkdir(parents=True, exist_ok=True)
-    runs = []
-    with stop_between_steps() as stop, Writer(cfg.record.queue_size) as writer:
-        for i in tqdm(range(n), desc="execute skill", unit="run"):
-            summary = record_demo(cfg, DEMO_OFFSET + i, out_dir / f"exec_{i:02d}", writer, executor_teacher(cfg), stop=stop)
-            runs.append({"run": i, "success": summary["outcome"] == "success", **{
-                k: summary.get(k) for k in ("outcome", "actions", "height_mm", "lateral_um", "start", "mcap")}})
-    return runs
+    takes = [Take(cfg, DEMO_OFFSET + i, out_dir / f"exec_{i:02d}", executor_teacher(cfg)) for i in range(n)]
+    return [{"run": i, "success": summary["outcome"] == "success", **{
+                k: summary.get(k) for k in ("outcome", "actions", "height_mm", "lateral_um", "start", "mcap")}}
+            for i, summary in enumerate(record_takes(takes, int(cfg.jobs), "execute skill", "run"))]
 
 
 def table1(runs: list[dict]) -> dict:

@@ -1,0 +1,94 @@
+"""Demonstrations recorded at once (``jobs=2``: worker processes, each with its own writer) are the
+serial recording (``jobs=1``), message for message; an error in one demonstration names it and
+leaves the others' files whole; ``jobs`` resolves to the cores available."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+from functools import partial
+
+import pytest
+
+from tests.conftest import VENV_BIN, make_config
+from tests.helpers import config_lines_differing, payload_hashes, run_demos
+from workbench.errors import ConfigError
+from workbench.parallel import cores, resolve_jobs
+from workbench.record.reader import Recording
+from workbench.record.recorder import record_run
+
+
+def _normalised(run: dict, run_dir) -> dict:
+    return json.loads(json.dumps(run).replace(str(run_dir), "<run>"))
+
+
+@pytest.mark.slow  # a serial recording of the session run's 2 demonstrations (~30 s on 2 busy cores)
+def test_parallel_recording_is_the_serial_one(recorded_run, tmp_path):
+    from workbench.experiment import record
+
+    serial = tmp_path / "serial"
+    record(make_config("demos=2", "seed=0", "jobs=1"), serial)  # recorded_run: the same with jobs=2
+    parallel_files, serial_files = run_demos(recorded_run), run_demos(serial)
+    assert [p.name for p in parallel_files] == [p.name for p in serial_files] == ["demo_000.mcap", "demo_001.mcap"]
+    for a, b in zip(parallel_files, serial_files):
+        hashes = payload_hashes(a)
+        assert len(hashes) >= 10 and hashes == payload_hashes(b), a.name  # every topic, every message
+        # the recording's own metadata: the config says how it ran, the manifest when
+        assert config_lines_differing(a, b) == ["jobs: 1", "jobs: 2"]
+        with Recording.open(a) as ra, Recording.open(b) as rb:
+            differ = {k for k in ra.manifest if ra.manifest[k] != rb.manifest[k]}
+        assert differ <= {"config", "created"}, differ
+    assert _normalised(json.loads((recorded_run / "run.json").read_text()), recorded_run) == \
+        _normalised(json.loads((serial / "run.json").read_text()), serial)
+
+
+class Ticks:
+    """A teacher that only steps the cell ``steps`` times, then returns, or raises (a bug)."""
+
+    def __init__(self, steps: int, fail: bool):
+        self.steps, self.fail = steps, fail
+
+    def run(self, tick, phase, emit) -> dict:
+        phase("ticks")
+        for _ in range(self.steps):
+            tick()
+        if self.fail:
+            raise ValueError("a bug in the teacher")
+        return {}
+
+
+def _ticks(cell, rng, stem, steps: int, fail: bool) -> Ticks:
+    return Ticks(steps, fail)
+
+
+def test_an_error_in_one_demo_names_it_and_keeps_the_others_files(tmp_path):
+    cfg = make_config("demos=3", "jobs=2", "record.rerun=false")
+    plan = {0: (20, True), 1: (1500, False), 2: (20, False)}  # demo 0 fails while demo 1 runs
+
+    def teacher_for(demo):
+        steps, fail = plan[demo]
+        return cfg.cell, partial(_ticks, steps=steps, fail=fail)
+
+    with pytest.raises(ValueError, match="a bug in the teacher") as info:
+        record_run(cfg, tmp_path, teacher_for)
+    assert "in demo 0, run by a worker process" in info.value.__notes__[0]
+    assert "test_parallel.py" in info.value.__notes__[1]  # the worker's traceback
+    run = json.loads((tmp_path / "run.json").read_text())
+    assert run["interrupted"] and "demo 0" in run["error"] and "a bug in the teacher" in run["error"]
+    assert [(d["demo"], d["outcome"], d["steps"]) for d in run["demos"]] == [(1, "success", 1500)]
+    assert not (tmp_path / "demo_002.mcap").exists()  # no demonstration starts after a failure
+    for demo, outcome, steps in ((0, "error", 20), (1, "success", 1500)):
+        mcap = tmp_path / f"demo_{demo:03d}.mcap"
+        with Recording.open(mcap) as rec:
+            end = rec.events()[-1]
+            assert (end["event"], end["outcome"]) == ("demo_end", outcome)
+            assert int(rec.table("/joint_states").step.iloc[-1]) == steps
+        check = subprocess.run([str(VENV_BIN / "rerun"), "mcap", "check", str(mcap)], capture_output=True, text=True)
+        assert check.returncode == 0, check.stdout
+
+
+def test_jobs_resolve_to_the_cores_and_refuse_a_negative_count():
+    assert resolve_jobs(0) == cores() >= 1
+    assert resolve_jobs(0, units=1) == 1 and resolve_jobs(8, units=3) == 3 and resolve_jobs(1, units=5) == 1
+    with pytest.raises(ConfigError, match=r"^jobs: got -1, expected >= 0"):
+        resolve_jobs(-1)
