@@ -77,16 +77,17 @@ def run_demos(run_dir) -> list[Path]:
     return sorted(run_dir.glob("demo_*.mcap"))
 
 
-def payload_hashes(path) -> dict[str, tuple[int, str]]:
+def payload_hashes(path, run_dir=None) -> dict[str, tuple[int, str]]:
     """topic -> (messages, SHA-256 of every message's log time, sequence and data) of an MCAP file:
     what two recordings of the same demonstration must share (the manifest's creation time and
-    any path in it may differ)."""
-    out = {}
+    config may differ). ``run_dir``: its path in a message (an AMP script's) reads ``<run>``."""
+    out, root = {}, str(run_dir).encode() if run_dir is not None else None
     with Recording.open(path) as rec:
         for topic in sorted(rec.topics):
             h, n = hashlib.sha256(), 0
             for _, _, msg in rec._reader.iter_messages(topics=[topic]):
-                h.update(msg.log_time.to_bytes(8, "little") + msg.sequence.to_bytes(4, "little") + msg.data)
+                data = msg.data.replace(root, b"<run>") if root else msg.data
+                h.update(msg.log_time.to_bytes(8, "little") + msg.sequence.to_bytes(4, "little") + data)
                 n += 1
             out[topic] = (n, h.hexdigest())
     return out

@@ -11,7 +11,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tests.conftest import background_run, markdown_tables as _tables, record_learn_evaluate
+from tests.conftest import background_run, markdown_tables as _tables, record_learn_evaluate, workbench
+from tests.helpers import payload_hashes
 from workbench.experiment import for_run
 from workbench.experiments.precision.insertion import COLUMNS, insertion_metrics
 from workbench.experiments.precision.insertion_report import CSV, TABLE2_COLUMNS, insertion_csv, insertion_sweep_blocks
@@ -27,8 +28,9 @@ FIGURES = ("insertion_fig10a_00.png", "insertion_fig10b_00.png", "insertion_prof
 
 @background_run
 def insertion_run(work: Path) -> Path:
-    """Recorded, learned and evaluated for real by `workbench record / learn / evaluate`."""
-    return record_learn_evaluate(work, *OVERRIDES)
+    """Recorded, learned and evaluated for real by `workbench record / learn / evaluate`, the
+    study's runs two at a time (``jobs=2``; ``test_the_serial_study_is_the_parallel_one``)."""
+    return record_learn_evaluate(work, *OVERRIDES, evaluate=("jobs=2",))
 
 
 @pytest.fixture(scope="module")
@@ -114,3 +116,18 @@ def test_sweep(insertion_run, tmp_path):
     lines = path.read_text().splitlines()
     assert lines[0] == ",".join(COLUMNS) and len(lines) == 1 + 2 * len(runs)
     assert insertion_sweep_blocks({"x": [tmp_path / "none"]}) == []
+
+
+def test_the_serial_study_is_the_parallel_one(insertion_run, tmp_path):
+    """The study evaluated again one run at a time (``jobs=1``) on a copy of the run: the same
+    evaluation.json (but for the run's path) and the same recorded executions, message for message."""
+    serial = tmp_path / "serial"
+    shutil.copytree(insertion_run, serial, ignore=shutil.ignore_patterns("executions", "evaluation.json"))
+    workbench("evaluate", f"run={serial}", "jobs=1", cwd=tmp_path)
+    runs = _runs(insertion_run)
+    assert json.loads(json.dumps(_evaluation(serial)).replace(str(serial), str(insertion_run))) == \
+        _evaluation(insertion_run)
+    assert len(runs) == 3
+    for r in runs:
+        mcap = Path(r["mcap"])
+        assert payload_hashes(mcap) == payload_hashes(serial / "executions" / mcap.name), mcap.name

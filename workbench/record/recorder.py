@@ -7,6 +7,7 @@ closed with ``outcome: interrupted`` and both files are finalized with every ste
 
 from __future__ import annotations
 
+import multiprocessing.util
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Sequence
@@ -183,17 +184,24 @@ class Take:
     teacher: tuple  # (cell config, teacher factory), as ``Experiment.teacher`` returns it
 
 
+_worker_writer: Writer | None = None  # a worker process's own writer, for every take it records
+
+
 def _record_take(take: Take, stop: StopRequest) -> dict:
-    """One take in a worker process, with a writer process of its own."""
-    with Writer(take.cfg.record.queue_size) as writer:
-        return record_demo(take.cfg, take.demo, take.stem, writer, take.teacher, stop=stop)
+    """One take in a worker process, through the worker's writer process (started with its first
+    take, shut down when the worker exits)."""
+    global _worker_writer
+    if _worker_writer is None or not _worker_writer.proc.is_alive():
+        _worker_writer = Writer(take.cfg.record.queue_size)
+        multiprocessing.util.Finalize(_worker_writer, _worker_writer.shutdown, exitpriority=10)
+    return record_demo(take.cfg, take.demo, take.stem, _worker_writer, take.teacher, stop=stop)
 
 
 def record_takes(takes: Sequence[Take], jobs: int, desc: str, unit: str = "demo",
                  done: Callable[[int, dict], None] | None = None) -> list[dict]:
     """Record every take; their summaries in order. ``jobs`` (0 = the cores available) takes at a
-    time, each in its own process with its own writer, or with ``jobs=1`` one after another in
-    this process through one writer; the files and summaries are the same either way (each
+    time, in as many worker processes, each with a writer process of its own, or with ``jobs=1``
+    one after another in this process through one writer; the files and summaries are the same either way (each
     take's random streams derive from its config's seed and its demo number only).
 
     ``done(i, summary)`` is called as each take ends. Ctrl-C / SIGTERM: every take in progress
