@@ -12,8 +12,9 @@ import pytest
 
 from tests.conftest import VENV_BIN, make_config
 from tests.helpers import config_lines_differing, payload_hashes, run_demos
+from tests.record.parallel_work import slow_square, ticks
 from workbench.errors import ConfigError
-from workbench.parallel import cores, resolve_jobs
+from workbench.parallel import cores, resolve_jobs, run_parallel
 from workbench.record.reader import Recording
 from workbench.record.recorder import record_run
 
@@ -42,49 +43,31 @@ def test_parallel_recording_is_the_serial_one(recorded_run, tmp_path):
         _normalised(json.loads((serial / "run.json").read_text()), serial)
 
 
-class Ticks:
-    """A teacher that only steps the cell ``steps`` times, then returns, or raises (a bug)."""
-
-    def __init__(self, steps: int, fail: bool):
-        self.steps, self.fail = steps, fail
-
-    def run(self, tick, phase, emit) -> dict:
-        phase("ticks")
-        for _ in range(self.steps):
-            tick()
-        if self.fail:
-            raise ValueError("a bug in the teacher")
-        return {}
-
-
-def _ticks(cell, rng, stem, steps: int, fail: bool) -> Ticks:
-    return Ticks(steps, fail)
-
-
 def test_an_error_in_one_demo_names_it_and_keeps_the_others_files(tmp_path):
     cfg = make_config("demos=3", "jobs=2", "record.rerun=false")
-    plan = {0: (20, True), 1: (1500, False), 2: (20, False)}  # demo 0 fails while demo 1 runs
+    failed = tmp_path / "demo_0_failed"  # demo 1 runs until demo 0 has failed, then 1000 steps more
+    plan = {0: dict(steps=20, fail=True, signal=failed), 1: dict(steps=1000, wait_for=failed), 2: dict(steps=20)}
 
     def teacher_for(demo):
-        steps, fail = plan[demo]
-        return cfg.cell, partial(_ticks, steps=steps, fail=fail)
+        return cfg.cell, partial(ticks, **plan[demo])
 
     with pytest.raises(ValueError, match="a bug in the teacher") as info:
         record_run(cfg, tmp_path, teacher_for)
     assert "in demo 0, run by a worker process" in info.value.__notes__[0]
-    assert "test_parallel.py" in info.value.__notes__[1]  # the worker's traceback
+    assert "parallel_work.py" in info.value.__notes__[1]  # the worker's traceback
     run = json.loads((tmp_path / "run.json").read_text())
     assert run["interrupted"] and "demo 0" in run["error"] and "a bug in the teacher" in run["error"]
-    assert [(d["demo"], d["outcome"], d["steps"]) for d in run["demos"]] == [(1, "success", 1500)]
+    assert [(d["demo"], d["outcome"]) for d in run["demos"]] == [(1, "success")]
     assert not (tmp_path / "demo_002.mcap").exists()  # no demonstration starts after a failure
-    for demo, outcome, steps in ((0, "error", 20), (1, "success", 1500)):
+    for demo, outcome, steps in ((0, "error", 20), (1, "success", run["demos"][0]["steps"])):
         mcap = tmp_path / f"demo_{demo:03d}.mcap"
         with Recording.open(mcap) as rec:
             end = rec.events()[-1]
             assert (end["event"], end["outcome"]) == ("demo_end", outcome)
-            assert int(rec.table("/joint_states").step.iloc[-1]) == steps
+            assert int(rec.table("/joint_states").step.iloc[-1]) == steps // 10 * 10  # state at 100 Hz
         check = subprocess.run([str(VENV_BIN / "rerun"), "mcap", "check", str(mcap)], capture_output=True, text=True)
         assert check.returncode == 0, check.stdout
+    assert run["demos"][0]["steps"] > 1000
 
 
 def test_jobs_resolve_to_the_cores_and_refuse_a_negative_count():
@@ -92,3 +75,12 @@ def test_jobs_resolve_to_the_cores_and_refuse_a_negative_count():
     assert resolve_jobs(0, units=1) == 1 and resolve_jobs(8, units=3) == 3 and resolve_jobs(1, units=5) == 1
     with pytest.raises(ConfigError, match=r"^jobs: got -1, expected >= 0"):
         resolve_jobs(-1)
+
+
+def test_results_come_in_item_order_and_a_units_own_error_comes_back():
+    ended = []
+    assert run_parallel(slow_square, [0, 1, 2], 2, "squares", done=lambda i, r: ended.append(i)) == [0, 1, 4]
+    assert sorted(ended) == [0, 1, 2]
+    with pytest.raises(ConfigError, match="^demo.item: three is refused") as info:  # its own type, pickled back
+        run_parallel(slow_square, [3, 0, 1, 2], 2, "squares", label=lambda i: f"item {i}")
+    assert info.value.key == "demo.item" and info.value.__notes__[0].startswith("in item 0, run by a worker")
