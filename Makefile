@@ -43,6 +43,7 @@ bench: $(STAMP)
 	$(BIN)/python bench/amp_hmm.py
 	$(BIN)/python bench/part_bodies.py
 	$(BIN)/python bench/writer.py
+	$(BIN)/python bench/parallel.py
 
 clean:
 	rm -rf recordings/*/ reports/*/ outputs multirun

@@ -87,6 +87,11 @@ def stop_between_steps(on_signal: Callable[[int, int], None] | None = None):
             signal.signal(s, h)
 
 
+class UnitFailed(RuntimeError):
+    """A unit of ``run_parallel`` failed in its worker process (the worker died, or its exception
+    could not come back as it was)."""
+
+
 # -- in a worker process -------------------------------------------------------------------------
 _worker_stop = StopRequest()  # the parent's stop request, in a worker
 _unit_running = False
@@ -123,12 +128,12 @@ def _exit_with_parent(parent: int) -> None:
 
 
 def _portable(exc: BaseException) -> BaseException:
-    """``exc`` if it survives pickling to the parent, else a RuntimeError with its text."""
+    """``exc`` if it survives pickling to the parent, else a UnitFailed with its text."""
     try:
         pickle.loads(pickle.dumps(exc))
         return exc
     except Exception:  # noqa: BLE001 - any unpicklable exception
-        return RuntimeError(f"{type(exc).__name__}: {exc}")
+        return UnitFailed(f"{type(exc).__name__}: {exc}")
 
 
 def _run_unit(work, item) -> tuple[str, Any, str]:
@@ -159,11 +164,6 @@ def _blocked(signals):
         yield
     finally:
         signal.pthread_sigmask(signal.SIG_SETMASK, previous)
-
-
-class UnitFailed(RuntimeError):
-    """A unit of ``run_parallel`` failed in its worker process (the worker died, or its exception
-    could not come back as it was)."""
 
 
 def run_parallel(work: Callable[[Any, StopRequest], Any], items: Sequence, jobs: int, desc: str,

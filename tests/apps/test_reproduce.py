@@ -48,3 +48,11 @@ def test_a_failed_stage_skips_the_rest_of_its_chain(tmp_path):
     assert record.status.startswith("failed") and report.status == "skipped"
     assert "demos" in record.log.read_text()  # the record's own error, in its log
     assert "| pick_insert | report | 0.0 | skipped |" in table([chain], 1.0)
+
+
+def test_record_and_evaluate_stages_get_their_share_of_the_cores(tmp_path):
+    (chain,) = plan([Protocol("amp_hmm")], "quick", tmp_path / "rec", tmp_path / "reports", "now", stage_jobs=1)
+    jobs = {s.stage: [a for a in s.args if a.startswith("jobs=")] for s in chain.stages}
+    assert jobs == {"record": ["jobs=1"], "learn": [], "evaluate": ["jobs=1"], "report": []}
+    (chain,) = plan([Protocol("amp_hmm")], "quick", tmp_path / "rec", tmp_path / "reports", "now")
+    assert not any(a.startswith("jobs=") for s in chain.stages for a in s.args)  # 0: none passed

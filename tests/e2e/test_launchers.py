@@ -15,6 +15,7 @@ from pathlib import Path
 import pytest
 import yaml
 
+from workbench.parallel import cores
 from workbench.record.reader import Recording
 
 pytestmark = pytest.mark.slow
@@ -61,7 +62,8 @@ def run_sweep(tmp_path: Path, launcher: str, *extra: str) -> Path:
     return sweeps[0]
 
 
-def check_jobs(sweep: Path) -> None:
+def check_jobs(sweep: Path, processes: int) -> None:
+    """Every job's recording is readable, and its ``jobs=0`` meant ``processes`` (its recorded config)."""
     assert (sweep / "multirun.yaml").exists()
     jobs = sorted((p for p in sweep.iterdir() if p.is_dir() and p.name.isdigit()), key=lambda p: int(p.name))
     assert [p.name for p in jobs] == [str(i) for i in range(len(SEEDS))], sorted(p.name for p in sweep.iterdir())
@@ -80,18 +82,19 @@ def check_jobs(sweep: Path) -> None:
             images = [t for t in topics if t.startswith("/camera/") and t.endswith("/image")]
             assert images and all(topics[t].count > 0 for t in images), (job, images)
             assert rec.manifest["seed"] == str(seed), (job, rec.manifest.get("seed"))
+            assert yaml.safe_load(rec.manifest["config"])["jobs"] == processes, job  # its share of the cores
 
 
 def test_sweep_with_submitit_local(tmp_path):
     sweep = run_sweep(tmp_path, "submitit_local")
-    check_jobs(sweep)
+    check_jobs(sweep, 1)  # submitit starts every job at once
     # submitit kept one job folder per sweep point
     assert len([p for p in (sweep / ".submitit").iterdir() if p.name.isdigit()]) == len(SEEDS)
 
 
 def test_sweep_with_joblib(tmp_path):
     sweep = run_sweep(tmp_path, "joblib", f"hydra.launcher.n_jobs={len(SEEDS)}")
-    check_jobs(sweep)
+    check_jobs(sweep, max(1, cores() // len(SEEDS)))  # n_jobs jobs at once share the cores
     # the sweep's report: a page aggregating the jobs (mean ± std over seeds), one report per job
     reports = tmp_path / "reports"
     out = subprocess.run([str(WORKBENCH), "report", f"run={sweep}", f"out_dir={reports}"], capture_output=True,
