@@ -3,6 +3,8 @@
 The simulation thread only renders and snapshots; a writer process (``writer.py``) encodes images
 and feeds the MCAP and Rerun sinks. Ctrl-C / SIGTERM stop the run cleanly: the demo in progress is
 closed with ``outcome: interrupted`` and both files are finalized with every step recorded so far.
+``record_takes`` records several demos (or evaluation runs) one after another, or ``jobs`` at once
+in worker processes (``workbench.parallel``), each with its own writer.
 """
 
 from __future__ import annotations
@@ -201,19 +203,21 @@ def record_takes(takes: Sequence[Take], jobs: int, desc: str, unit: str = "demo"
                  done: Callable[[int, dict], None] | None = None) -> list[dict]:
     """Record every take; their summaries in order. ``jobs`` (0 = the cores available) takes at a
     time, in as many worker processes, each with a writer process of its own, or with ``jobs=1``
-    one after another in this process through one writer; the files and summaries are the same either way (each
-    take's random streams derive from its config's seed and its demo number only).
+    one after another in this process through one writer; the files and summaries are the same
+    either way (each take's random streams derive from its config's seed and demo number only).
 
     ``done(i, summary)`` is called as each take ends. Ctrl-C / SIGTERM: every take in progress
     ends between physics steps with its files finalized, no further take starts, then
     KeyboardInterrupt; an error in a take lets the others in progress end, then is raised
     naming the take's demo."""
+    if not takes:
+        return []
     jobs = resolve_jobs(jobs, len(takes))
     if jobs > 1:
         return run_parallel(_record_take, takes, jobs, desc, unit, label=lambda i: f"demo {takes[i].demo}",
                             done=done)
     out = []
-    with stop_between_steps() as stop, Writer(takes[0].cfg.record.queue_size if takes else 256) as writer:
+    with stop_between_steps() as stop, Writer(takes[0].cfg.record.queue_size) as writer:
         progress = tqdm(takes, desc=desc, unit=unit)
         try:
             for i, take in enumerate(progress):
@@ -252,7 +256,8 @@ def record_run(cfg, out_dir: Path, teacher_for) -> dict:
     except BaseException as exc:
         run["interrupted"] = True
         if not isinstance(exc, KeyboardInterrupt):  # where: the first note ("in demo 2 ...")
-            run["error"] = f"{type(exc).__name__}: {exc}" + "".join(f" ({n})" for n in getattr(exc, "__notes__", [])[:1])
+            where = getattr(exc, "__notes__", [])[:1]
+            run["error"] = f"{type(exc).__name__}: {exc}" + "".join(f" ({n})" for n in where)
         run_dir.write_summary(run)
         raise
     return run

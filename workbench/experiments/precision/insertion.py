@@ -71,7 +71,7 @@ def succeeded(summary: dict, metrics: dict, depth_mm: float, ev) -> bool:
 def run_study(run_dir: Path, job) -> list[dict]:
     """Every method under every attitude of ``evaluate.attitudes`` (settings in
     ``evaluate.attitude_settings``), ``evaluate.executions`` runs
-    each (the same start offsets for every method: demo numbers 1000 + i), recorded."""
+    each (the same start offsets for every method: demo numbers 1000 + i), recorded ``jobs`` at once."""
     cfg = structured(OmegaConf.to_container(job, resolve=True))
     cfg.demo.skill = str(RunDir(run_dir).skill)
     ev = cfg.evaluate
@@ -93,7 +93,8 @@ def run_study(run_dir: Path, job) -> list[dict]:
         run_cfg.evaluate.stiffness_method, run_cfg.evaluate.attitude = method, setting
         takes.append(Take(run_cfg, DEMO_OFFSET + i, out_dir / f"{method}_{name}_{i:02d}", executor_teacher(run_cfg)))
     rows = []
-    for (name, setting, method, i), summary in zip(plan, record_takes(takes, int(cfg.jobs), "insertion study", "run")):
+    summaries = record_takes(takes, int(cfg.jobs), "insertion study", "run")
+    for (name, setting, method, i), summary in zip(plan, summaries):
         metrics = insertion_metrics(summary["mcap"])
         rows.append({"method": method, "attitude": name, "seed": int(cfg.seed), "run": i,
                      "setting": setting, "reached": summary.get("start", {}).get("attitude"),
