@@ -19,26 +19,37 @@ def slow_square(item: int, stop) -> int:
     return item * item
 
 
-class Ticks:
-    """A teacher that steps the cell ``steps`` times, then returns, or leaves the file ``signal``
-    and raises (a bug); with ``wait_for``, it steps on until that file exists, then ``steps`` more."""
+MCAP_MAGIC = b"\x89MCAP0\r\n"  # an MCAP file starts and, once finalized, ends with it
 
-    def __init__(self, steps: int, fail: bool, signal: Path | None, wait_for: Path | None):
-        self.steps, self.fail, self.signal, self.wait_for = steps, fail, signal, wait_for
+
+def finalized(mcap: Path) -> bool:
+    """``mcap`` has its footer: its writer closed it."""
+    if not mcap.exists() or mcap.stat().st_size < 2 * len(MCAP_MAGIC):
+        return False
+    with open(mcap, "rb") as f:
+        f.seek(-len(MCAP_MAGIC), 2)
+        return f.read() == MCAP_MAGIC
+
+
+class Ticks:
+    """A teacher that steps the cell ``steps`` times, then returns, or raises (a bug); with
+    ``wait_for`` (an MCAP file), it first steps until that file is finalized."""
+
+    def __init__(self, steps: int, fail: bool, wait_for: Path | None):
+        self.steps, self.fail, self.wait_for = steps, fail, wait_for
 
     def run(self, tick, phase, emit) -> dict:
         phase("ticks")
-        while self.wait_for is not None and not self.wait_for.exists():
-            tick()
+        while self.wait_for is not None and not finalized(self.wait_for):
+            for _ in range(50):
+                tick()
         for _ in range(self.steps):
             tick()
         if self.fail:
-            self.signal.touch()
             raise ValueError("a bug in the teacher")
         return {}
 
 
-def ticks(cell, rng, stem, steps: int, fail: bool = False, signal: Path | None = None,
-          wait_for: Path | None = None) -> Ticks:
+def ticks(cell, rng, stem, steps: int, fail: bool = False, wait_for: Path | None = None) -> Ticks:
     """A ``Ticks`` teacher factory (cell, rng, stem), its settings given by functools.partial."""
-    return Ticks(steps, fail, signal, wait_for)
+    return Ticks(steps, fail, wait_for)

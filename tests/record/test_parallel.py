@@ -45,8 +45,10 @@ def test_parallel_recording_is_the_serial_one(recorded_run, tmp_path):
 
 def test_an_error_in_one_demo_names_it_and_keeps_the_others_files(tmp_path):
     cfg = make_config("demos=3", "jobs=2", "record.rerun=false")
-    failed = tmp_path / "demo_0_failed"  # demo 1 runs until demo 0 has failed, then 1000 steps more
-    plan = {0: dict(steps=20, fail=True, signal=failed), 1: dict(steps=1000, wait_for=failed), 2: dict(steps=20)}
+    # demo 1 runs until demo 0 has failed and its file is finalized (then its worker reports the
+    # failure), and 1000 steps more: demo 0's failure comes first, whatever the load
+    plan = {0: dict(steps=20, fail=True), 1: dict(steps=1000, wait_for=tmp_path / "demo_000.mcap"),
+            2: dict(steps=20)}
 
     def teacher_for(demo):
         return cfg.cell, partial(ticks, **plan[demo])
@@ -67,7 +69,7 @@ def test_an_error_in_one_demo_names_it_and_keeps_the_others_files(tmp_path):
             assert int(rec.table("/joint_states").step.iloc[-1]) == steps // 10 * 10  # state at 100 Hz
         check = subprocess.run([str(VENV_BIN / "rerun"), "mcap", "check", str(mcap)], capture_output=True, text=True)
         assert check.returncode == 0, check.stdout
-    assert run["demos"][0]["steps"] > 1000
+    assert run["demos"][0]["steps"] >= 1050
 
 
 def test_jobs_resolve_to_the_cores_and_refuse_a_negative_count():
