@@ -52,6 +52,7 @@ bench: $(BENCH_STAMP)
 	$(BIN)/python bench/microscope_pixels.py
 	$(BIN)/python bench/pipeline.py
 	$(BIN)/python bench/seds_lasa.py --no-baseline
+	$(BIN)/python bench/parallel.py
 
 clean:
 	rm -rf recordings/*/ reports/*/ outputs multirun
