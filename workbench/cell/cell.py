@@ -288,8 +288,10 @@ class Cell:
 
     # -- state snapshots for the recorder ------------------------------------------------------
     def frames(self) -> list[tuple[str, tuple, tuple]]:
-        """(frame, position mm, quaternion xyzw) of every body and link, in the world."""
-        out = [(name, *part.pose()) for name, part in self.parts.items()]
+        """(frame, position mm, quaternion xyzw) of every body and link, in the world: the table,
+        every part, manipulator link and camera (every frame ``scene()`` draws in)."""
+        table = p.getBasePositionAndOrientation(self.table, physicsClientId=self.client)
+        out = [("table", *table)] + [(name, *part.pose()) for name, part in self.parts.items()]
         for m in self.manipulators.values():
             out += m.link_poses()
         for name, cam in self.cameras.items():

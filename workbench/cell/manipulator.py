@@ -153,7 +153,8 @@ class Manipulator:
             self.gripper = Gripper(self, g, [mass_matrix[i, i] for i in range(self.finger_start, len(self.dof))])
         self.sensor = None
         if cfg.ft_sensor is not None:
-            self.sensor = ForceTorqueSensor(client, self.body, self.palm_link, cfg.ft_sensor, dt)
+            self.sensor = ForceTorqueSensor(client, self.body, self.palm_link, cfg.ft_sensor, dt,
+                                            frame=self.links[self.palm_link].frame)
         self._zeros = [0.0] * len(self.dof)
         # calculateInverseDynamics takes gravity in the base frame as if the base were unrotated:
         # for a turned base (a stage standing up) it runs with gravity expressed in that frame

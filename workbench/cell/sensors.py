@@ -33,11 +33,13 @@ class ButterworthFilter:
 
 class ForceTorqueSensor:
     """Reads the reaction of the palm's fixed joint: the wrench the tool side (tool weight, payload,
-    contacts) exerts on the sensor, in the sensor (palm) frame, in mN and mN·mm."""
+    contacts) exerts on the sensor, in the sensor (palm) frame, in mN and mN·mm. ``frame``: that
+    frame's name in the recordings' /tf (the palm link's, e.g. ``m3/palm``); the torque is about
+    its origin."""
 
-    def __init__(self, client: int, body: int, joint: int, cfg, dt: float):
+    def __init__(self, client: int, body: int, joint: int, cfg, dt: float, frame: str):
         self.client, self.body, self.joint = client, body, joint
-        self.name = cfg.name
+        self.name, self.frame = cfg.name, frame
         p.enableJointForceTorqueSensor(body, joint, True, physicsClientId=client)
         self.filter = ButterworthFilter(cfg.filter.order, cfg.filter.cutoff_hz, 1.0 / dt, 6)
         self.raw = np.zeros(6)

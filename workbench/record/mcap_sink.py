@@ -47,14 +47,14 @@ class McapSink:
         self._schemas: dict[str, int] = {}
         self._closed = False
 
-    def _channel(self, topic: str) -> int:
+    def _channel(self, topic: str, payload) -> int:
         if topic not in self._channels:
             kind = spec_for(topic).kind
             if kind.schema_name not in self._schemas:
                 if kind.encoding == "protobuf":
                     data, enc = build_file_descriptor_set(kind.proto).SerializeToString(), "protobuf"
                 else:
-                    schema = dict(kind.json_schema, title=kind.schema_name)
+                    schema = dict(kind.schema_for(payload), title=kind.schema_name)  # the first message's
                     data, enc = json.dumps(schema, sort_keys=True).encode(), "jsonschema"
                 self._schemas[kind.schema_name] = self.writer.register_schema(kind.schema_name, enc, data)
             self._channels[topic] = self.writer.register_channel(
@@ -66,7 +66,7 @@ class McapSink:
         msg = kind.encode(payload, t_ns)
         data = (msg.SerializeToString(deterministic=True) if kind.encoding == "protobuf"
                 else json.dumps(msg, sort_keys=True, separators=(",", ":")).encode())
-        self.writer.add_message(self._channel(topic), log_time=t_ns, data=data, publish_time=t_ns,
+        self.writer.add_message(self._channel(topic, payload), log_time=t_ns, data=data, publish_time=t_ns,
                                 sequence=step & 0xFFFFFFFF)
 
     def close(self) -> None:

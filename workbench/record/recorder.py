@@ -81,7 +81,7 @@ class Sampler:
                 for suffix, w in (("", s.raw), ("/filtered", s.filtered)):
                     payload = {k: float(v) * N_PER_UNIT for k, v in zip(("fx", "fy", "fz"), w[:3])}
                     payload |= {k: float(v) * NM_PER_UNIT for k, v in zip(("tx", "ty", "tz"), w[3:])}
-                    payload["frame"] = f"{s.name}"
+                    payload["frame"] = s.frame  # the sensor (palm) frame on /tf
                     self.emit(f"/wrench/{s.name}{suffix}", payload)
         for name, every in self.camera_every.items():
             if step % every == 0:
@@ -196,7 +196,10 @@ def record_demo(cfg, demo: int, stem: Path, writer: Writer, teacher, progress=No
                 sampler.log("ERROR", f"{type(exc).__name__}: {exc}")
             raise
         finally:
-            sampler.emit("/events", {"event": "demo_end", "demo": demo, "outcome": outcome, **result})
+            # no nulls on /events (Foxglove's JSON Schema parser has no null type): a None result
+            # field is left out of the event; the run's summary keeps it
+            sampler.emit("/events", {"event": "demo_end", "demo": demo, "outcome": outcome,
+                                     **{k: v for k, v in result.items() if v is not None}})
             sampler.log("INFO", f"demo {demo} ended: {outcome}")
             writer.close_files()
     finally:

@@ -11,12 +11,19 @@ group ``workbench.topics`` (pyproject.toml: ``[project.entry-points."workbench.t
 e.g. ``name = "package.module:TOPICS"``). ``all_topics()`` is the whole
 table (generic, then the plug-ins by entry-point name), loaded once per process on first use, so
 the spawned writer process finds the plug-ins by itself. Nothing here names an experiment's topic.
+
+Every JSON topic's schema is a complete JSON Schema (every field typed and described, units in
+``description``) in the subset Foxglove's JSON Schema parser reads (``json_schema_problems``): each
+object lists its ``properties``, each field has one ``type``, arrays hold one type of scalars or
+objects, and nothing is null. A plug-in's topic module may also define ``EVENT_FIELDS``
+(``{field: JSON Schema}``): the fields its teachers add to the ``demo_end`` event of ``/events``.
 """
 
 from __future__ import annotations
 
 import json
 import re
+import sys
 from contextlib import contextmanager
 from contextvars import ContextVar
 from dataclasses import dataclass
@@ -62,6 +69,51 @@ def flatten(value, prefix: str = "") -> dict[str, float]:
     return out
 
 
+def field(type_: str, description: str, **extra) -> dict:
+    """One JSON Schema field: a scalar (``type_`` = number | integer | string | boolean) or
+    ``array:T`` (an array of scalars T)."""
+    if type_.startswith("array:"):
+        return {"type": "array", "items": {"type": type_[6:]}, "description": description, **extra}
+    return {"type": type_, "description": description, **extra}
+
+
+def obj(properties: dict, description: str = "", required=(), additional: bool = False) -> dict:
+    """A JSON Schema object with these ``properties`` (``additional``: other keys allowed)."""
+    out = {"type": "object", "properties": properties, "additionalProperties": additional}
+    if description:
+        out["description"] = description
+    if required:
+        out["required"] = list(required)
+    return out
+
+
+_SCALARS = ("number", "integer", "string", "boolean")
+
+
+def json_schema_problems(schema: dict, path: str = "") -> list[str]:
+    """What keeps Foxglove from reading a JSON Schema (its parser of channel schemas takes objects
+    with ``properties``, one ``type`` per field among object, array, number, integer, string and
+    boolean, arrays of one scalar type or of objects, and no null); [] when it reads it."""
+    where = path or "the schema"
+    if schema.get("type") != "object" or not isinstance(schema.get("properties"), dict):
+        return [f"{where}: expected an object with properties, got {schema}"]
+    out = []
+    for name, sub in schema["properties"].items():
+        here = f"{path}.{name}" if path else name
+        kind = sub.get("type")
+        if kind == "object":
+            out += json_schema_problems(sub, here)
+        elif kind == "array":
+            items = sub.get("items", {})
+            if items.get("type") == "object":
+                out += json_schema_problems(items, here + "[]")
+            elif items.get("type") not in _SCALARS:
+                out.append(f"{here}: array items must be one scalar type or objects, got {items}")
+        elif kind not in _SCALARS:
+            out.append(f"{here}: expected one type of {', '.join(('object', 'array') + _SCALARS)}, got {kind!r}")
+    return out
+
+
 def entity(topic: str) -> str:
     """The Rerun entity path of a topic."""
     return topic.rstrip("/")
@@ -82,6 +134,10 @@ class Kind:
     spatial = False  # drawn in the 3D view (scene, transforms, images, calibrations)
     text_log = False  # a TextLog in the events view
     plot: tuple[str, str] | None = None  # (view name, entity origin) of a TimeSeriesView
+
+    def schema_for(self, payload) -> dict:
+        """The JSON Schema of a channel whose first message is ``payload`` (json kinds)."""
+        return self.json_schema
 
     def encode(self, payload, t_ns: int):
         """A protobuf message (protobuf kinds) or a JSON-able dict (json kinds)."""
@@ -175,15 +231,56 @@ class WrenchKind(JsonKind):
     FIELDS = ("fx", "fy", "fz", "tx", "ty", "tz")
 
     def __init__(self):
-        props = {k: {"type": "number"} for k in self.FIELDS} | {"frame": {"type": "string"}}
-        super().__init__("workbench.Wrench", {"type": "object", "properties": props,
-                                              "required": list(self.FIELDS) + ["frame"]})
+        props = {k: field("number", f"force along the frame's {k[1]} axis (N)") for k in self.FIELDS[:3]}
+        props |= {k: field("number", f"torque about the frame's {k[1]} axis, about its origin (N·m)")
+                  for k in self.FIELDS[3:]}
+        props["frame"] = field("string", "the sensor frame on /tf the wrench is expressed in (the palm "
+                                         "link it is mounted at, e.g. m3/palm)")
+        super().__init__("workbench.Wrench", obj(props, "the wrench the tool side exerts on the sensor",
+                                                 required=list(self.FIELDS) + ["frame"]))
 
     def to_rerun(self, rec, topic, payload, first):
         for part, fields in (("force", self.FIELDS[:3]), ("torque", self.FIELDS[3:])):
             if first:
                 rec.log(f"{topic}/{part}", rr.SeriesLines(names=list(fields)), static=True)
             rec.scalars(f"{topic}/{part}", [payload[k] for k in fields])
+
+
+class IOKind(JsonKind):
+    """payload: {device: state} of the cell's I/O, per device kind: a gripper {closed, width (m),
+    holding}, a fixture {closed, holding}, a switch {on}, a dispenser {on, volume_nl}, and
+    ``lights`` {light: intensity}. Its schema is the cell's: derived from the first message."""
+
+    DEVICES = {
+        "gripper": obj({"closed": field("boolean", "commanded closed"),
+                        "width": field("number", "opening between the fingers (m)"),
+                        "holding": field("string", "the part it holds ('' for none)")},
+                       "a gripper", required=("closed", "width", "holding")),
+        "fixture": obj({"closed": field("boolean", "clamped"),
+                        "holding": field("string", "the parts it clamps, comma-separated ('' for none)")},
+                       "a fixture", required=("closed", "holding")),
+        "switch": obj({"on": field("boolean", "switched on")}, "a switch (e.g. a screwdriver)", required=("on",)),
+        "dispenser": obj({"on": field("boolean", "dispensing"),
+                          "volume_nl": field("number", "volume dispensed so far (nl)")},
+                         "a dispenser (e.g. glue)", required=("on", "volume_nl")),
+    }
+
+    def __init__(self):
+        super().__init__("workbench.IO", obj({}, "the cell's I/O: one entry per device, and lights", additional=True))
+
+    def schema_for(self, payload):
+        props = {}
+        for name, state in payload.items():
+            if name == "lights":
+                props[name] = obj({k: field("number", f"intensity of light {k} (0 = off, 1 = full)")
+                                   for k in state}, "light intensities", required=list(state))
+                continue
+            kind = next((k for k, s in self.DEVICES.items() if set(s["properties"]) == set(state)), None)
+            if kind is None:
+                raise ValueError(f"/io: device {name!r} has fields {sorted(state)}, expected those of a "
+                                 + ", ".join(f"{k} {sorted(s['properties'])}" for k, s in self.DEVICES.items()))
+            props[name] = dict(self.DEVICES[kind], description=f"{kind} {name}")
+        return obj(props, "the cell's I/O: one entry per device, and lights", required=list(props))
 
 
 class ImageKind(Kind):
@@ -234,15 +331,30 @@ class CalibrationKind(Kind):
 
 
 class EventsKind(JsonKind):
-    """payload: {event: demo_start|phase|demo_end, demo, phase?, outcome?, ...}."""
+    """payload: {event: demo_start|phase|demo_end, demo, seed (demo_start), phase (phase),
+    outcome and the teacher's result fields (demo_end)}; the plug-ins' ``EVENT_FIELDS`` are in its
+    schema (other keys are allowed: a plug-in that is not installed)."""
 
     text_log = True
+    COMMON = {
+        "event": field("string", "demo_start, phase or demo_end", enum=["demo_start", "phase", "demo_end"]),
+        "demo": field("integer", "demonstration number in the run"),
+        "seed": field("integer", "the run's seed (demo_start)"),
+        "phase": field("string", "the phase that starts now (phase)"),
+        "outcome": field("string", "how the demonstration ended (demo_end)",
+                         enum=["success", "failed", "interrupted", "error"]),
+        "finished_by": field("string", "teleoperation: what ended the demonstration (demo_end)"),
+    }
+
+    schema_name = "workbench.Event"
 
     def __init__(self):
-        super().__init__("workbench.Event", {"type": "object", "required": ["event"],
-                                             "properties": {"event": {"type": "string"},
-                                                            "demo": {"type": "integer"},
-                                                            "phase": {"type": "string"}}})
+        pass
+
+    @property
+    def json_schema(self) -> dict:
+        return obj(self.COMMON | plugin_event_fields(), "a demonstration's events", required=("event", "demo"),
+                   additional=True)
 
     def rows(self, payload):
         return {}
@@ -260,10 +372,18 @@ class TeleopInputKind(JsonKind):
     text_log = True
 
     def __init__(self):
-        props = {"index": {"type": "integer"}, "key": {"type": "string"}, "command": {"type": "string"},
-                 "selection": {"type": "object"}}
-        super().__init__("workbench.TeleopInput", {"type": "object", "properties": props,
-                                                   "required": ["index", "key", "command"]})
+        selection = obj({"manipulator": field("string", "selected manipulator"),
+                         "axis": field("string", "selected axis"),
+                         "step": field("integer", "index of the jog step (teleop.steps_mm / steps_deg)"),
+                         "io": field("string", "selected I/O device"),
+                         "attention": field("array:string", "attended variables"),
+                         "skill": field("string", "skill label of what follows ('' for none)")},
+                        "the selection the demonstration started with (start)")
+        props = {"index": field("integer", "key press number in the demonstration (0: start)"),
+                 "key": field("string", "the key (Textual's name)"),
+                 "command": field("string", "the command it gave"), "selection": selection}
+        super().__init__("workbench.TeleopInput", obj(props, "a key the operator pressed",
+                                                      required=("index", "key", "command")))
 
     def rows(self, payload):
         return {"index": float(payload["index"])}
@@ -380,13 +500,13 @@ TOPICS: tuple[TopicSpec, ...] = (
     TopicSpec("/scene", SceneKind(), "once, at t = 0", "m",
               "shapes of every body in its /tf frame (3D panels draw the cell from it)"),
     TopicSpec("/tf", TransformsKind(), "record.rates.state (100 Hz)", "m, quaternion xyzw",
-              "pose of every part, manipulator link and camera in `world`"),
+              "pose of the table, every part, manipulator link and camera in `world` (the root)"),
     TopicSpec("/joint_states", JointStatesKind(), "record.rates.state (100 Hz)",
               "m or rad, m/s or rad/s, N or N·m", "every axis and gripper finger: position, velocity, effort"),
-    TopicSpec("/io", JsonKind("workbench.IO", {"type": "object"}), "record.rates.state (100 Hz)",
+    TopicSpec("/io", IOKind(), "record.rates.state (100 Hz)",
               "bool, m, light intensity", "gripper closed/width/holding, light levels"),
     TopicSpec("/wrench/{sensor}", WrenchKind(), "record.rates.wrench (500 Hz)", "N, N·m",
-              "raw F/T reading on the tool side, in the sensor frame"),
+              "raw F/T reading on the tool side, in the sensor frame (`frame`: the palm link on /tf)"),
     TopicSpec("/wrench/{sensor}/filtered", WrenchKind(), "record.rates.wrench (500 Hz)", "N, N·m",
               "the same after the sensor's Butterworth low-pass"),
     TopicSpec("/camera/{camera}/image", ImageKind(), "cell.cameras.<camera>.rate (10 Hz)", "JPEG or PNG",
@@ -415,6 +535,22 @@ def plugin_topics() -> tuple[TopicSpec, ...]:
                             f"got {type(table).__name__}")
         out.extend(table)
     return tuple(out)
+
+
+@cache
+def plugin_event_fields() -> dict[str, dict]:
+    """The ``demo_end`` fields the installed plug-ins' teachers add to /events: the ``EVENT_FIELDS``
+    of each entry point's module (by name); a field two plug-ins declare must have one type."""
+    out: dict[str, dict] = {}
+    plugin_topics()  # loads (and checks) every plug-in module
+    for ep in sorted(metadata.entry_points(group=ENTRY_POINTS), key=lambda e: e.name):
+        for name, schema in getattr(sys.modules[ep.module], "EVENT_FIELDS", {}).items():
+            bare = {k: v for k, v in schema.items() if k != "description"}
+            if name in out and {k: v for k, v in out[name].items() if k != "description"} != bare:
+                raise ValueError(f"event field {name!r}: {ep.name} ({ep.module}.EVENT_FIELDS) declares {bare}, "
+                                 f"another plug-in {out[name]}")
+            out.setdefault(name, schema)
+    return out
 
 
 @cache

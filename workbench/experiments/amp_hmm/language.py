@@ -106,11 +106,12 @@ class Instruction:
 
     def message(self, index: int, source: str, start: float, end: float, outcome: str = "ok",
                 result: dict | None = None, error: str = "") -> dict:
-        """The ``/amp/instruction`` payload of this instruction once executed (times: sim s)."""
+        """The ``/amp/instruction`` payload of this instruction once executed (times: sim s); an
+        optional argument left out (None) is not in ``args`` (JSON topics carry no nulls)."""
         if outcome not in OUTCOMES:
             raise ValueError(f"outcome: got {outcome!r}, expected one of {', '.join(OUTCOMES)}")
         return {"index": int(index), "line": self.line, "source": str(source), "motion": self.motion,
-                "name": self.name, "args": dict(self.args), "start": float(start), "end": float(end),
+                "name": self.name, "args": {k: v for k, v in self.args.items() if v is not None}, "start": float(start), "end": float(end),
                 "outcome": outcome, "skill": self.skill, "part": self.part, "result": dict(result or {}),
                 "error": error}
 

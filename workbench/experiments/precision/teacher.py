@@ -256,7 +256,7 @@ class PrecisionTeacher:
             self._wait(tick, stage.controllers)
         else:
             raise DemoFailed(f"stage {stage.name!r}: not aligned after {c.max_steps} steps")
-        self.result.setdefault("aligned_error_um", []).append([float(e) * 1e3 for e in error])
+        self.result.setdefault("aligned_error_um", []).append({k: float(e) * 1e3 for k, e in zip("xyz", error)})
         return True
 
     # -- force constrained motion --------------------------------------------------------------

@@ -9,7 +9,8 @@ from __future__ import annotations
 
 import rerun as rr
 
-from workbench.record.topics import JsonKind, TopicSpec, entity
+from workbench.experiments.precision.actions import VARIABLES
+from workbench.record.topics import JsonKind, TopicSpec, entity, field, obj
 
 
 class AttentionKind(JsonKind):
@@ -19,11 +20,14 @@ class AttentionKind(JsonKind):
     text_log = True
 
     def __init__(self):
-        props = {"segment": {"type": "integer"}, "attention": {"type": "array", "items": {"type": "string"}},
-                 "action_class": {"type": "string"}, "controllers": {"type": "array", "items": {"type": "string"}},
-                 "objects": {"type": "object"}, "name": {"type": "string"}}
-        super().__init__("workbench.Attention", {"type": "object", "properties": props,
-                                                 "required": ["segment", "attention", "action_class"]})
+        props = {"segment": field("integer", "segment index"),
+                 "attention": field("array:string", "attended variables (of /demo/state)"),
+                 "action_class": field("string", "the action class the attention selects"),
+                 "controllers": field("array:string", "the manipulators moving"),
+                 "objects": obj({k: field("string", f"object {k}: a part") for k in "12"}, "objects 1 and 2"),
+                 "name": field("string", "the stage")}
+        super().__init__("workbench.Attention", obj(props, "the teacher's selective attention",
+                                                    required=("segment", "attention", "action_class")))
 
     def rows(self, payload):
         return {"segment": float(payload["segment"])}
@@ -41,12 +45,13 @@ class SegmentKind(JsonKind):
     text_log = True
 
     def __init__(self):
-        props = {"event": {"type": "string", "enum": ["open", "close"]}, "segment": {"type": "integer"},
-                 "action_class": {"type": "string"}, "name": {"type": "string"},
-                 "controllers": {"type": "array", "items": {"type": "string"}},
-                 "start": {"type": "number"}, "end": {"type": "number"}, "steps": {"type": "integer"}}
-        super().__init__("workbench.Segment", {"type": "object", "properties": props,
-                                               "required": ["event", "segment", "action_class"]})
+        props = {"event": field("string", "open or close", enum=["open", "close"]),
+                 "segment": field("integer", "segment index"), "action_class": field("string", "its action class"),
+                 "name": field("string", "the stage"), "controllers": field("array:string", "the manipulators moving"),
+                 "start": field("number", "start (sim s)"), "end": field("number", "end (sim s, close)"),
+                 "steps": field("integer", "teacher steps (close)")}
+        super().__init__("workbench.Segment", obj(props, "a skill segment opened or closed",
+                                                  required=("event", "segment", "action_class")))
 
     def rows(self, payload):
         return {"segment": float(payload["segment"]), "open": float(payload["event"] == "open")}
@@ -68,9 +73,13 @@ class StateKind(JsonKind):
     plot = ("state", "/demo")  # the attended state variables and the segment index (/demo/segment/index)
 
     def __init__(self):
-        super().__init__("workbench.State", {"type": "object", "required": ["segment", "t"],
-                                             "properties": {"segment": {"type": "integer"},
-                                                            "t": {"type": "integer"}}})
+        props = {"segment": field("integer", "segment index"), "t": field("integer", "step in the segment")}
+        props |= {k: field("array:number", d) for k, d in VARIABLES.items()}
+        props |= {f"ref_{k}": field("array:number", f"reference sent for {k} (execution)") for k in VARIABLES}
+        props |= {"ref_xi": field("array:number", "reference of the image feature error (execution, px)"),
+                  "gamma": field("array:number", "force action: coupling factor per axis (execution)"),
+                  "sigma_f": field("array:number", "force action: force deviation allowed per axis (execution, N)")}
+        super().__init__("workbench.State", obj(props, "the attended state variables", required=("segment", "t")))
 
     def rows(self, payload):
         out = {"segment": float(payload["segment"]), "t": float(payload["t"])}
@@ -84,6 +93,39 @@ class StateKind(JsonKind):
             if isinstance(value, list) and value:
                 rec.scalars(f"{entity(topic)}/{key}", [float(v) for v in value])
 
+
+_UM = {k: field("number", f"{k} (µm)") for k in "xyz"}
+_ACTION = obj({"index": field("integer", "action number"), "name": field("string", "action name"),
+               "ok": field("boolean", "it succeeded"), "steps": field("integer", "controller steps"),
+               "error": field("string", "why it failed"),
+               "final_xi": field("array:number", "image feature error at the end (px)"),
+               "error_px": field("array:number", "error against the target features (px)"),
+               "final_um": field("array:number", "position error at the end (µm)"),
+               "force_mN": field("array:number", "force at the end (mN)"),
+               "volume_nl": field("number", "glue dispensed (nl)")}, "one executed action")
+
+# the demo_end fields of a demonstration (teacher.Teacher), an execution (execution.Execution) and a
+# teleoperated demonstration (operator)
+EVENT_FIELDS = {
+    "task": field("string", "precision: the task (sleeve_cavity, coil_cylinder, sleeve_insertion)"),
+    "stages": field("array:string", "precision: the stages demonstrated"),
+    "start": obj({"x": field("number", "start offset x (mm)"), "y": field("number", "start offset y (mm)"),
+                  "z": field("number", "start offset z (mm)"), "rx": field("number", "m3 start tilt rx (deg)"),
+                  "ry": field("number", "m3 start tilt ry (deg)"),
+                  "attitude": field("array:number", "start attitude of object 1 in the two views (deg)")},
+                 "precision: the start pose's axis offsets"),
+    "aligned_error_um": {"type": "array", "items": obj(_UM, "one pose alignment's error"),
+                         "description": "precision: error left by each pose alignment (µm)"},
+    "glue_nl": field("number", "precision: glue dispensed (nl)"),
+    "failure": field("string", "precision: why a stage failed"),
+    "inserted": field("boolean", "every stage (or action) done"),
+    "actions": {"type": "array", "items": _ACTION, "description": "precision execution: the actions run"},
+    "stiffness_method": field("string", "precision execution: the stiffness modulation"),
+    "height_mm": field("number", "precision execution: object 1 above object 2 at the end (mm)"),
+    "lateral_um": field("number", "precision execution: lateral offset at the end (µm)"),
+    "segments": field("integer", "teleoperation: skill segments demonstrated"),
+    "operations": field("integer", "teleoperation: operator commands that moved something"),
+}
 
 TOPICS: tuple[TopicSpec, ...] = (
     TopicSpec("/demo/attention", AttentionKind(), "on change", "-",
