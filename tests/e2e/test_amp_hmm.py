@@ -11,9 +11,11 @@ from pathlib import Path
 import pytest
 
 from tests.conftest import ROOT, VENV_BIN, background_run, workbench
+from tests.record.foxglove_checks import foxglove_problems
 from workbench.experiments.amp_hmm import parse_file
 from workbench.experiments.amp_hmm.segment import run_segments
 from workbench.record import Recording
+from workbench.record.foxglove import layout_topics
 
 pytestmark = pytest.mark.slow
 
@@ -58,6 +60,17 @@ def test_demonstrations_are_recorded_with_their_scripts(amp_run):
             assert list(recorded.motions) == [i.motion for i in script if i.skill == skill]
     with Recording.open(amp_run / "demo_000.mcap") as rec:
         assert {"/amp/instruction", "/camera/tray/image", "/camera/cam_upper/image", "/wrench/mam"} <= set(rec.topics)
+
+
+def test_the_recordings_are_foxglove_ready(amp_run):
+    """The demonstrations and the closed-loop run: frames on /tf, every JSON message valid against
+    its recorded schema (AMP's demo_end fields, /amp/instruction's args and results included); the
+    shipped modular-cell layout reads only topics a demonstration has."""
+    closed_loop = json.loads((amp_run / "evaluation.json").read_text())["closed_loop"]["runs"][0]["mcap"]
+    for path in sorted(amp_run.glob("demo_*.mcap")) + [Path(closed_loop)]:
+        assert foxglove_problems(path) == [], path
+    with Recording.open(amp_run / "demo_000.mcap") as rec:
+        assert layout_topics(json.loads((ROOT / "conf" / "foxglove" / "modular.json").read_text())) <= set(rec.topics)
 
 
 def test_a_recording_without_rerun_names_only_the_mcap(amp_work):

@@ -9,9 +9,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tests.conftest import background_run, workbench
+from tests.conftest import ROOT, background_run, workbench
+from tests.record.foxglove_checks import foxglove_problems
 from workbench.experiments.precision.action_models import load_skill
 from workbench.experiments.precision.segments import by_stage, run_segments
+from workbench.record.foxglove import layout_topics
+from workbench.record.reader import Recording
 
 pytestmark = pytest.mark.slow
 
@@ -63,3 +66,14 @@ def test_learn_and_execute_the_pose_alignment(run):
     for view in ("side", "mid"):
         assert 0 < table[view]["position_px"]["rms"]["mean"] < 5
         assert 0 <= table[view]["direction_deg"]["rms"]["mean"] < 2
+
+
+def test_the_recordings_are_foxglove_ready(run):
+    """The full demonstration (every stage's demo_end fields), the pose alignments and the execution
+    (its actions): frames on /tf, every JSON message valid against its recorded schema; the shipped
+    precision-cell layout reads only topics a demonstration has."""
+    (execution,) = json.loads((run / "evaluation.json").read_text())["executions"]
+    for path in sorted(run.glob("demo_*.mcap")) + [Path(execution["mcap"])]:
+        assert foxglove_problems(path) == [], path
+    with Recording.open(run / "demo_000.mcap") as rec:
+        assert layout_topics(json.loads((ROOT / "conf" / "foxglove" / "precision.json").read_text())) <= set(rec.topics)

@@ -20,6 +20,7 @@ import rerun as rr
 
 from tests.conftest import VENV_BIN
 from tests.helpers import run_keys, teleop_config
+from tests.record.foxglove_checks import foxglove_problems
 from workbench.apps.teleop import teleop_kit
 from workbench.experiments.amp_hmm import parse_file
 from workbench.experiments.amp_hmm.segment import segments as amp_segments
@@ -62,7 +63,9 @@ q
     assert records[3]["args"] == {"axis": 1, "position": 1.0, "speed": 50.0}
     assert [(s.skill, s.motions) for s in amp_segments(mcap)] == [("grasp", (1, 1, 1)), ("handover", (2, 8, 9))]
     script = parse_file(run / "scripts" / "demo_000.amp")  # the teach pendant's program
-    assert [(i.name, i.args, i.skill) for i in script] == [(r["name"], r["args"], r["skill"]) for r in records]
+    given = [{k: v for k, v in i.args.items() if v is not None} for i in script]  # records leave out None
+    assert [(i.name, a, i.skill) for i, a in zip(script, given)] == [(r["name"], r["args"], r["skill"]) for r in records]
+    assert foxglove_problems(mcap) == []  # the pendant's demo_end fields and /teleop/input in their schemas
     assert list(script.points) == ["p1", "p2", "p3"]
     learned = subprocess.run([str(VENV_BIN / "workbench"), "learn", f"run={run}"], capture_output=True, text=True)
     assert learned.returncode == 0, learned.stderr[-2000:]

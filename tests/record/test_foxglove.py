@@ -15,7 +15,8 @@ from tests.conftest import ROOT, VENV_BIN
 from tests.record.foxglove_checks import foxglove_problems
 from workbench.record.foxglove import layout, layout_topics
 from workbench.record.reader import Recording
-from workbench.record.topics import IOKind, all_topics, json_schema_problems, obj, plugin_event_fields
+from workbench.record.topics import IOKind, JsonKind, TopicSpec, all_topics, check_json_schemas, json_schema_problems, \
+    obj, plugin_event_fields
 
 LAYOUTS = ROOT / "conf" / "foxglove"
 DEMOS = ("demo_000.mcap", "demo_001.mcap")
@@ -57,6 +58,14 @@ def test_every_json_topic_schema_is_foxglove_readable():
             assert all("description" in s for s in schema["properties"].values()), spec.pattern
     # the experiments' demo_end fields are in the /events schema (Foxglove offers them)
     assert {"inserted", "depth_m", "contact_force_n", "aligned_error_um", "failed_instruction"} <= set(plugin_event_fields())
+
+
+def test_a_topic_table_with_a_schema_foxglove_cannot_read_is_refused():
+    spec = TopicSpec("/my/thing", JsonKind("my.Thing", obj({"pairs": {"type": "array", "items": {"type": "array"}}})),
+                     "-", "-", "-")
+    with pytest.raises(ValueError, match=r"topic '/my/thing' \(my.Thing\).*pairs: array items"):
+        check_json_schemas([spec])
+    check_json_schemas(all_topics())
 
 
 def test_io_schema_names_an_unknown_device():

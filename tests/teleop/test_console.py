@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from tests.helpers import final_state, teleop_config
+from tests.record.foxglove_checks import foxglove_problems
 from workbench.apps.teleop import replay, teleop_kit
 from workbench.experiments.precision.segments import segments as skill_segments
 from workbench.record.reader import Recording
@@ -92,6 +93,7 @@ def test_console_demonstration_is_recorded_as_algorithm_1_segments(console_demo)
         attention = [m.payload for m in rec.messages("/demo/attention")]
         bounds = [(m.payload["event"], m.payload["segment"]) for m in rec.messages("/demo/segment")]
         assert {"/tf", "/joint_states", "/io", "/wrench/m3", "/camera/side/image", "/camera/mid/image"} <= set(rec.topics)
+    assert foxglove_problems(mcap) == []  # the teleoperated demo_end fields and /teleop/input in their schemas
     # every key of the demonstration, in order (q came after it ended)
     assert [k["key"] for k in keys] == DEMO_KEYS[:-1] and keys[0]["command"] == "start"
     assert keys[0]["selection"]["manipulator"] == "m1"

@@ -540,16 +540,22 @@ def plugin_topics() -> tuple[TopicSpec, ...]:
 @cache
 def plugin_event_fields() -> dict[str, dict]:
     """The ``demo_end`` fields the installed plug-ins' teachers add to /events: the ``EVENT_FIELDS``
-    of each entry point's module (by name); a field two plug-ins declare must have one type."""
+    of each entry point's module (by name). A field several plug-ins declare must have one schema;
+    its description then names each plug-in's meaning."""
     out: dict[str, dict] = {}
+    by: dict[str, list[tuple[str, str]]] = {}  # field -> (plug-in, description) of each declaration
     plugin_topics()  # loads (and checks) every plug-in module
     for ep in sorted(metadata.entry_points(group=ENTRY_POINTS), key=lambda e: e.name):
         for name, schema in getattr(sys.modules[ep.module], "EVENT_FIELDS", {}).items():
             bare = {k: v for k, v in schema.items() if k != "description"}
             if name in out and {k: v for k, v in out[name].items() if k != "description"} != bare:
                 raise ValueError(f"event field {name!r}: {ep.name} ({ep.module}.EVENT_FIELDS) declares {bare}, "
-                                 f"another plug-in {out[name]}")
+                                 f"{by[name][0][0]} {out[name]}")
             out.setdefault(name, schema)
+            by.setdefault(name, []).append((ep.name, schema.get("description", "")))
+    for name, declared in by.items():
+        if len(declared) > 1:
+            out[name] = dict(out[name], description="; ".join(f"{plugin}: {d}" for plugin, d in declared))
     return out
 
 
@@ -563,7 +569,19 @@ def all_topics() -> tuple[TopicSpec, ...]:
             raise ValueError(f"topic {spec.pattern!r} is declared twice in the topic table "
                              f"(generic TOPICS and the {ENTRY_POINTS} entry points)")
         seen.add(spec.pattern)
+    check_json_schemas(specs)
     return specs
+
+
+def check_json_schemas(specs: Iterable[TopicSpec]) -> None:
+    """Raise ValueError naming the topic and the fields when a JSON topic's schema is not one
+    Foxglove reads (checked once per process, when the table loads)."""
+    for spec in specs:
+        if spec.kind.encoding == "json":
+            problems = json_schema_problems(spec.kind.json_schema)
+            if problems:
+                raise ValueError(f"topic {spec.pattern!r} ({spec.kind.schema_name}): its JSON Schema is not one "
+                                 f"Foxglove reads: {'; '.join(problems)}")
 
 
 @cache
