@@ -36,6 +36,7 @@ def foxglove_problems(path: Path) -> list[str]:
     referenced: dict[str, str] = {}  # frame -> the first topic that refers to it
     schemas: dict[str, dict] = {}  # JSON topic -> its channel's schema
     validators: dict[str, jsonschema.protocols.Validator] = {}
+    mismatches: dict[str, int] = {}  # JSON topic -> messages that do not match its schema
     for topic, schema, msg in _messages(path):
         if topic == "/tf":
             for t in msg.transforms:
@@ -59,10 +60,14 @@ def foxglove_problems(path: Path) -> list[str]:
             validators[topic] = cls(schemas[topic])
         errors = [e.message for e in validators[topic].iter_errors(msg)]
         if errors:
-            problems.append(f"{topic}: {msg} does not match its schema: {'; '.join(errors[:3])}")
+            mismatches[topic] = mismatches.get(topic, 0) + 1
+            if mismatches[topic] == 1:  # the first one named, then counted
+                problems.append(f"{topic}: a message does not match its schema: {'; '.join(errors[:3])} "
+                                f"({json.dumps(msg)[:200]})")
         undeclared = set(msg) - set(schemas[topic].get("properties", {}))
         if undeclared:
             problems.append(f"{topic} ({schema.name}): fields {sorted(undeclared)} are not in its schema")
+    problems += [f"{topic}: {n} messages do not match its schema" for topic, n in mismatches.items() if n > 1]
     for frame, topic in sorted(referenced.items()):
         if frame != WORLD and frame not in tf_frames:
             problems.append(f"frame {frame!r} (of {topic}) is not on /tf")

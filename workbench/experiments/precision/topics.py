@@ -76,7 +76,9 @@ class StateKind(JsonKind):
         props = {"segment": field("integer", "segment index"), "t": field("integer", "step in the segment")}
         props |= {k: field("array:number", d) for k, d in VARIABLES.items()}
         props |= {f"ref_{k}": field("array:number", f"reference sent for {k} (execution)") for k in VARIABLES}
-        props |= {"ref_xi": field("array:number", "reference of the image feature error (execution, px)"),
+        props |= {"xi": field("array:number", "the IFDS state ξ = [u1, u2, v2]: object 1's position in the image "
+                                              "frames on object 2, epipolar-reduced (execution, px)"),
+                  "ref_xi": field("array:number", "the reference ξ sent (execution, px)"),
                   "gamma": field("array:number", "force action: coupling factor per axis (execution)"),
                   "sigma_f": field("array:number", "force action: force deviation allowed per axis (execution, N)")}
         super().__init__("workbench.State", obj(props, "the attended state variables", required=("segment", "t")))
