@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from tests.conftest import background_run, markdown_tables as _tables, record_learn_evaluate
+from tests.record.foxglove_checks import foxglove_problems
 from workbench.experiment import for_run
 from workbench.experiments.precision.insertion import COLUMNS, insertion_metrics
 from workbench.experiments.precision.insertion_report import CSV, TABLE2_COLUMNS, insertion_csv, insertion_sweep_blocks
@@ -44,6 +45,12 @@ def _evaluation(run_dir: Path) -> dict:
 
 def _runs(run_dir: Path) -> list[dict]:
     return _evaluation(run_dir)["insertion"]["runs"]
+
+
+def test_the_recordings_are_foxglove_ready(insertion_run):
+    """The demonstrations and the study's executions (force actions: references, gamma, sigma_f)."""
+    for path in sorted(insertion_run.glob("demo_*.mcap")) + [Path(r["mcap"]) for r in _runs(insertion_run)]:
+        assert foxglove_problems(path) == [], path
 
 
 def test_table2_and_fig10(insertion_run, report):
