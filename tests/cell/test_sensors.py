@@ -1,4 +1,4 @@
-"""The force sensor's Butterworth filter against scipy's."""
+"""The force sensor: its Butterworth filter against scipy's, the frame its readings are in."""
 
 import numpy as np
 import pybullet as p

@@ -16,7 +16,7 @@ from tests.record.foxglove_checks import foxglove_problems
 from workbench.record.foxglove import layout, layout_topics
 from workbench.record.reader import Recording
 from workbench.record.topics import IOKind, JsonKind, TopicSpec, all_topics, check_json_schemas, json_schema_problems, \
-    obj, plugin_event_fields
+    obj, spec_for
 
 LAYOUTS = ROOT / "conf" / "foxglove"
 DEMOS = ("demo_000.mcap", "demo_001.mcap")
@@ -49,15 +49,17 @@ def test_the_schema_checks_name_what_foxglove_cannot_read():
 
 
 def test_every_json_topic_schema_is_foxglove_readable():
-    io_payload = {"gripper": {"closed": False, "width": 0.01, "holding": ""}, "fixture": {"closed": True, "holding": "a"},
-                  "screwdriver": {"on": False}, "glue": {"on": False, "volume_nl": 0.0}, "lights": {"key": 1.0}}
+    io_payload = {"gripper": {"closed": False, "width": 0.01, "holding": ""},
+                  "fixture": {"closed": True, "holding": "a"}, "screwdriver": {"on": False},
+                  "glue": {"on": False, "volume_nl": 0.0}, "lights": {"key": 1.0}}
     for spec in all_topics():
         if spec.kind.encoding == "json":
             schema = spec.kind.schema_for(io_payload) if isinstance(spec.kind, IOKind) else spec.kind.json_schema
             assert json_schema_problems(schema) == [], spec.pattern
             assert all("description" in s for s in schema["properties"].values()), spec.pattern
     # the experiments' demo_end fields are in the /events schema (Foxglove offers them)
-    assert {"inserted", "depth_m", "contact_force_n", "aligned_error_um", "failed_instruction"} <= set(plugin_event_fields())
+    events = set(spec_for("/events").kind.json_schema["properties"])
+    assert {"inserted", "depth_m", "contact_force_n", "aligned_error_um", "failed_instruction"} <= events
 
 
 def test_a_topic_table_with_a_schema_foxglove_cannot_read_is_refused():

@@ -110,8 +110,9 @@ class Instruction:
         optional argument left out (None) is not in ``args`` (JSON topics carry no nulls)."""
         if outcome not in OUTCOMES:
             raise ValueError(f"outcome: got {outcome!r}, expected one of {', '.join(OUTCOMES)}")
+        args = {k: v for k, v in self.args.items() if v is not None}
         return {"index": int(index), "line": self.line, "source": str(source), "motion": self.motion,
-                "name": self.name, "args": {k: v for k, v in self.args.items() if v is not None}, "start": float(start), "end": float(end),
+                "name": self.name, "args": args, "start": float(start), "end": float(end),
                 "outcome": outcome, "skill": self.skill, "part": self.part, "result": dict(result or {}),
                 "error": error}
 

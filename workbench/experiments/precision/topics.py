@@ -106,8 +106,8 @@ _ACTION = obj({"index": field("integer", "action number"), "name": field("string
                "force_mN": field("array:number", "force at the end (mN)"),
                "volume_nl": field("number", "glue dispensed (nl)")}, "one executed action")
 
-# the demo_end fields of a demonstration (teacher.Teacher), an execution (execution.Execution) and a
-# teleoperated demonstration (operator)
+# the demo_end fields of a demonstration (teacher.PrecisionTeacher), an execution (execution.SkillExecutor) and a
+# teleoperated demonstration (operator.PrecisionOperator)
 EVENT_FIELDS = {
     "task": field("string", "precision: the task (sleeve_cavity, coil_cylinder, sleeve_insertion)"),
     "stages": field("array:string", "precision: the stages demonstrated"),
