@@ -30,7 +30,6 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 import tests.vision.test_features as scene  # noqa: E402  (the tests' scene, not a copy of it)
-from workbench.vision import features as F  # noqa: E402
 from workbench.vision import objects  # noqa: E402
 
 

@@ -6,12 +6,10 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 import pytest
 
 from tests.vision import test_features as scene
 from workbench.vision import features as F
-from workbench.vision import objects
 from workbench.vision.epipolar import epipolar_distance, fundamental_from_projections, projection
 from workbench.vision.frames import EpipolarState
 

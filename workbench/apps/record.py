@@ -9,6 +9,7 @@ import hydra
 from hydra.core.hydra_config import HydraConfig
 
 from workbench.apps import CONF_DIR
+from workbench.apps.jobs import job_processes
 from workbench.errors import WorkbenchError
 from workbench.experiment import record, register_configs
 from workbench.record.rundir import RunDir
@@ -19,6 +20,7 @@ register_configs()
 @hydra.main(config_path=CONF_DIR, config_name="config", version_base="1.3")
 def main(cfg) -> None:
     out = Path(HydraConfig.get().runtime.output_dir)
+    cfg.jobs = job_processes(cfg.jobs)  # 0: this job's share of the cores
     try:
         run = record(cfg, out)
     except WorkbenchError:  # a bad setting found as the run started (a part, a module): leave no run folder

@@ -1,0 +1,55 @@
+"""Work for the worker processes of tests/record/test_parallel.py, in a module that imports little
+(a worker imports the module of the function it runs; the test module would bring Hydra and the
+whole recorder with it)."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+from workbench.errors import ConfigError
+
+
+def slow_square(item: int, stop) -> int:
+    """item², the smaller items later (so units end out of order); item 3 is a ConfigError."""
+    if item == 3:
+        raise ConfigError("demo.item", "three is refused")
+    time.sleep(0.3 * (4 - item))
+    stop.check()
+    return item * item
+
+
+MCAP_MAGIC = b"\x89MCAP0\r\n"  # an MCAP file starts and, once finalized, ends with it
+
+
+def finalized(mcap: Path) -> bool:
+    """``mcap`` has its footer: its writer closed it."""
+    if not mcap.exists() or mcap.stat().st_size < 2 * len(MCAP_MAGIC):
+        return False
+    with open(mcap, "rb") as f:
+        f.seek(-len(MCAP_MAGIC), 2)
+        return f.read() == MCAP_MAGIC
+
+
+class Ticks:
+    """A teacher that steps the cell ``steps`` times, then returns, or raises (a bug); with
+    ``wait_for`` (an MCAP file), it first steps until that file is finalized."""
+
+    def __init__(self, steps: int, fail: bool, wait_for: Path | None):
+        self.steps, self.fail, self.wait_for = steps, fail, wait_for
+
+    def run(self, tick, phase, emit) -> dict:
+        phase("ticks")
+        while self.wait_for is not None and not finalized(self.wait_for):
+            for _ in range(50):
+                tick()
+        for _ in range(self.steps):
+            tick()
+        if self.fail:
+            raise ValueError("a bug in the teacher")
+        return {}
+
+
+def ticks(cell, rng, stem, steps: int, fail: bool = False, wait_for: Path | None = None) -> Ticks:
+    """A ``Ticks`` teacher factory (cell, rng, stem), its settings given by functools.partial."""
+    return Ticks(steps, fail, wait_for)
