@@ -79,8 +79,10 @@ PACKAGE = {
     "topics.py": '''
         from workbench.record.topics import JsonKind, TopicSpec
 
-        TOPICS = (TopicSpec("/toy/jog", JsonKind("toy.Jog", {"type": "object", "required": ["index", "x_mm"]}),
-                            "after every jog", "mm", "the toy's x jogs"),)
+        JOG = {"type": "object", "required": ["index", "x_mm"],  # complete: Foxglove's JSON Schema subset
+               "properties": {"index": {"type": "integer", "description": "the jog's number"},
+                              "x_mm": {"type": "number", "description": "the x target after it, mm"}}}
+        TOPICS = (TopicSpec("/toy/jog", JsonKind("toy.Jog", JOG), "after every jog", "mm", "the toy's x jogs"),)
     ''',
     "conf/toy.yaml": '''
         # the toy experiment's preset: `workbench record experiment=toy`

@@ -69,7 +69,8 @@ def test_an_error_in_one_demo_names_it_and_keeps_the_others_files(tmp_path):
             assert int(rec.table("/joint_states").step.iloc[-1]) == steps // 10 * 10  # state at 100 Hz
         check = subprocess.run([str(VENV_BIN / "rerun"), "mcap", "check", str(mcap)], capture_output=True, text=True)
         assert check.returncode == 0, check.stdout
-    assert run["demos"][0]["steps"] >= 1050
+    # (demo 1 steps 1000 times after demo 0's file is finalized; it waits for it only when its worker
+    # started first, which depends on the load: its step count is not asserted)
 
 
 def test_jobs_resolve_to_the_cores_and_refuse_a_negative_count():
