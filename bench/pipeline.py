@@ -35,10 +35,12 @@ sys.path.insert(0, str(ROOT))
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 from hydra import compose, initialize_config_dir  # noqa: E402
+from omegaconf import OmegaConf  # noqa: E402
 
 from workbench.apps import CONF_DIR  # noqa: E402
 from workbench.cell import Cell  # noqa: E402
 from workbench.experiment import experiments, record, register_configs  # noqa: E402
+from workbench.record.rundir import RunDir  # noqa: E402
 
 WORKBENCH = str(Path(sys.executable).parent / "workbench")
 
@@ -57,6 +59,7 @@ def record_stage(args: list[str], run_dir: Path) -> dict:
     if "jobs" in cfg:  # serial: the writer is then the only child process
         cfg.jobs = 1
     cfg.record.rerun = True
+    RunDir(run_dir).write_config(OmegaConf.to_yaml(cfg, resolve=True))  # as Hydra writes it: what learn reads
     (own0, kids0), t0 = cpu(), time.perf_counter()
     run = record(cfg, run_dir)
     wall = time.perf_counter() - t0
