@@ -4,9 +4,8 @@ skill's action instances)."""
 
 from __future__ import annotations
 
-import hydra
 
-from workbench.apps import CONF_DIR
+from workbench.apps import hydra_app
 from workbench.apps.stage import run_stage
 from workbench.experiment import for_config, register_configs
 
@@ -17,7 +16,7 @@ def learn_run(run_dir, job):
     return for_config(job).learn(run_dir, job)
 
 
-@hydra.main(config_path=CONF_DIR, config_name="stage", version_base="1.3")
+@hydra_app("stage")
 def main(cfg) -> None:
     run_stage(cfg, "learn", learn_run, "models")
 

@@ -5,10 +5,9 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-import hydra
 from hydra.core.hydra_config import HydraConfig
 
-from workbench.apps import CONF_DIR
+from workbench.apps import hydra_app
 from workbench.apps.jobs import job_processes
 from workbench.errors import WorkbenchError
 from workbench.experiment import record, register_configs
@@ -17,7 +16,7 @@ from workbench.record.rundir import RunDir
 register_configs()
 
 
-@hydra.main(config_path=CONF_DIR, config_name="config", version_base="1.3")
+@hydra_app("config")
 def main(cfg) -> None:
     out = Path(HydraConfig.get().runtime.output_dir)
     cfg.jobs = job_processes(cfg.jobs)  # 0: this job's share of the cores

@@ -4,16 +4,15 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import hydra
 
-from workbench.apps import CONF_DIR
+from workbench.apps import hydra_app
 from workbench.experiment import register_configs
 from workbench.record.recover import recover
 
 register_configs()
 
 
-@hydra.main(config_path=CONF_DIR, config_name="file", version_base="1.3")
+@hydra_app("file")
 def main(cfg) -> None:
     result = recover(Path(cfg.file))
     state = f"damaged tail dropped ({result.damaged})" if result.damaged else "the input was complete"

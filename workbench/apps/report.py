@@ -4,9 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import hydra
 
-from workbench.apps import CONF_DIR
+from workbench.apps import hydra_app
 from workbench.experiment import for_run, register_configs
 from workbench.record.rundir import RunDir
 from workbench.report import build_report, build_sweep_report
@@ -14,7 +13,7 @@ from workbench.report import build_report, build_sweep_report
 register_configs()
 
 
-@hydra.main(config_path=CONF_DIR, config_name="report", version_base="1.3")
+@hydra_app("report")
 def main(cfg) -> None:
     run = RunDir.find(cfg.run, cfg.recordings_dir, cfg.name)
     experiment = for_run(run.path)

@@ -18,9 +18,8 @@ from dataclasses import dataclass, field
 from datetime import datetime
 from pathlib import Path
 
-import hydra
 
-from workbench.apps import CONF_DIR
+from workbench.apps import hydra_app
 from workbench.errors import ConfigError
 from workbench.experiment import Protocol, experiments, register_configs
 from workbench.parallel import cores, resolve_jobs
@@ -106,7 +105,7 @@ def select(presets: list[str]) -> list[Protocol]:
     return [every[p] for p in presets] if presets else list(every.values())
 
 
-@hydra.main(config_path=CONF_DIR, config_name="reproduce", version_base="1.3")
+@hydra_app("reproduce")
 def main(cfg) -> None:
     if cfg.size not in SIZES:
         raise ConfigError("size", f"got {cfg.size!r}, expected one of: {', '.join(SIZES)}")

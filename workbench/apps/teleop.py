@@ -13,11 +13,10 @@ import threading
 from contextlib import contextmanager
 from pathlib import Path
 
-import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import OmegaConf
 
-from workbench.apps import CONF_DIR
+from workbench.apps import hydra_app
 from workbench.errors import ConfigError
 from workbench.experiment import TeleopKit, for_config, register_configs, structured
 from workbench.record.rundir import RunDir
@@ -121,7 +120,7 @@ def _stdout_to(path: Path):
 
 
 
-@hydra.main(config_path=CONF_DIR, config_name="teleop", version_base="1.3")
+@hydra_app("teleop")
 def main(cfg) -> None:
     out = Path(HydraConfig.get().runtime.output_dir)
     try:

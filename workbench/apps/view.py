@@ -8,9 +8,8 @@ import subprocess
 import sys
 from pathlib import Path
 
-import hydra
 
-from workbench.apps import CONF_DIR
+from workbench.apps import hydra_app
 from workbench.errors import RecordingError
 from workbench.experiment import register_configs
 
@@ -26,7 +25,7 @@ def viewer_command(path: Path, web: bool) -> list[str]:
     return [rerun, *(["--serve-web"] if web else []), str(path)]  # serve-web: host it, open no browser
 
 
-@hydra.main(config_path=CONF_DIR, config_name="file", version_base="1.3")
+@hydra_app("file")
 def main(cfg) -> None:
     cmd = viewer_command(Path(cfg.file), cfg.web)
     if not cfg.web and not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
