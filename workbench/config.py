@@ -280,7 +280,8 @@ def extend(base: type, parts: Sequence[type]) -> type:
     """A dataclass named like ``base`` with its fields and then every field of ``parts`` (in order).
 
     Nodes the experiments add keys to (``demo``, ``learn``, ``evaluate``, ``cell``) are composed
-    this way, so every key keeps its type, default and comment; a key declared twice is an error."""
+    this way, so every key keeps its type, default and comment; a key declared twice is an error.
+    ``__parts__`` names the classes it was made of (whose source holds the comments: `workbench.cli.keys`)."""
     if not parts:
         return base
     owner: dict[str, type] = {}
@@ -292,7 +293,7 @@ def extend(base: type, parts: Sequence[type]) -> type:
                 raise TypeError(f"{cls.__qualname__}.{f.name} is already declared by {owner[f.name].__qualname__}")
             owner[f.name] = cls
             specs.append((f.name, hints[f.name], _same_default(f)))
-    return make_dataclass(base.__name__, specs, namespace={"__doc__": base.__doc__})
+    return make_dataclass(base.__name__, specs, namespace={"__doc__": base.__doc__, "__parts__": (base, *parts)})
 
 
 def schema(base: type, nodes: dict[str, Sequence[type]]) -> type:
@@ -311,4 +312,4 @@ def schema(base: type, nodes: dict[str, Sequence[type]]) -> type:
         if len(nodes[name]) != 1:
             raise TypeError(f"config node {name!r} is declared by {len(nodes[name])} experiments")
         specs.append((name, nodes[name][0], field(default_factory=nodes[name][0])))
-    return make_dataclass(base.__name__, specs, namespace={"__doc__": base.__doc__})
+    return make_dataclass(base.__name__, specs, namespace={"__doc__": base.__doc__, "__parts__": (base,)})

@@ -61,7 +61,8 @@ def usage() -> str:
     lines = ["usage: workbench VERB [ARGS...]", "", "verbs:"]
     lines += [f"  {v:12s} {h}" for v, (_, _, h) in VERBS.items()]
     lines += [f"  {v:12s} {verb.help}" for v, verb in experiment_verbs().items()]
-    lines += ["", "ARGS are Hydra overrides (key=value, --multirun, --help, --cfg job)."]
+    lines += ["", "ARGS are Hydra overrides (key=value, --multirun, --cfg job, --hydra-help);",
+              "`workbench VERB --help` lists a verb's argument, config groups and keys."]
     return "\n".join(lines)
 
 
@@ -76,6 +77,11 @@ def main(argv: list[str] | None = None) -> int:
         hint = did_you_mean(verb, [*VERBS, *extra])
         print(f"workbench: error: unknown verb {verb!r}{hint}\n\n{usage()}", file=sys.stderr)
         return EXIT_USAGE
+    if "-h" in args or "--help" in args:  # ours; Hydra's: --hydra-help, --cfg job
+        from workbench.cli.help import verb_help
+
+        print(verb_help(verb, tuple(a for a in args if not a.startswith("-") and "=" not in a)))
+        return 0
     if verb == "topics":
         print(markdown_table())
         return 0
