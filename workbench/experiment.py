@@ -266,20 +266,32 @@ def structured(cfg=None):
     return base if cfg is None else OmegaConf.merge(base, cfg)
 
 
+def schemas() -> dict[str, type]:
+    """The structured configs the primary configs (``conf/*.yaml``) start from, by their ConfigStore
+    names, and the ``schema`` of the groups whose YAML files merge onto one (``cell``, ``demo``)."""
+    full = config_schema()
+    node_types = {f.name: f.type for f in fields(full)}
+    return {"record_schema": full, "cell/schema": node_types["cell"], "demo/schema": node_types["demo"],
+            "report_schema": ReportConfig, "stage_schema": stage_schema(), "file_schema": FileConfig,
+            "reproduce_schema": ReproduceConfig}
+
+
+def register_presets() -> None:
+    """Store the experiments' packaged presets (``<package>/conf/*.yaml``) in Hydra's ConfigStore."""
+    from hydra.core.config_store import ConfigStore
+
+    cs = ConfigStore.instance()
+    for exp in experiments().values():
+        for preset, path in exp.presets().items():
+            cs.store(group="experiment", name=preset, node=OmegaConf.load(path), package="_global_")
+
+
 def register_configs() -> None:
     """Store the schemas and the packages' presets in Hydra's ConfigStore (the apps call this)."""
     from hydra.core.config_store import ConfigStore
 
     cs = ConfigStore.instance()
-    full = config_schema()
-    cs.store(name="record_schema", node=full)
-    node_types = {f.name: f.type for f in fields(full)}
-    cs.store(group="cell", name="schema", node=node_types["cell"])
-    cs.store(group="demo", name="schema", node=node_types["demo"])
-    cs.store(name="report_schema", node=ReportConfig)
-    cs.store(name="stage_schema", node=stage_schema())
-    cs.store(name="file_schema", node=FileConfig)
-    cs.store(name="reproduce_schema", node=ReproduceConfig)
-    for exp in experiments().values():
-        for preset, path in exp.presets().items():
-            cs.store(group="experiment", name=preset, node=OmegaConf.load(path), package="_global_")
+    for key, node in schemas().items():
+        group, _, name = key.rpartition("/")
+        cs.store(group=group or None, name=name, node=node)
+    register_presets()

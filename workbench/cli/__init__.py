@@ -28,7 +28,6 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 from workbench.errors import ConfigError, WorkbenchError  # noqa: E402
 from workbench.experiment import Verb, experiments  # noqa: E402 (after the thread setting)
-from workbench.record.topics import markdown_table  # noqa: E402
 
 VERBS = {
     "record": ("workbench.apps.record", None, "record scripted demonstrations (Hydra overrides)"),
@@ -72,6 +71,8 @@ def main(argv: list[str] | None = None) -> int:
         print(usage())
         return 0
     verb, args = argv[0], argv[1:]
+    if verb in ("completion", "__complete", "help") or "-sc" in argv or "--shell-completion" in argv:
+        return shell_or_help(verb, args, argv)
     extra = experiment_verbs()
     if verb not in VERBS and verb not in extra:
         hint = did_you_mean(verb, [*VERBS, *extra])
@@ -83,6 +84,8 @@ def main(argv: list[str] | None = None) -> int:
         print(verb_help(verb, tuple(a for a in args if not a.startswith("-") and "=" not in a)))
         return 0
     if verb == "topics":
+        from workbench.record.topics import markdown_table  # deferred: it loads rerun (~1.5 s), which the rest need not
+
         print(markdown_table())
         return 0
     if verb == "experiments":
@@ -101,6 +104,43 @@ def main(argv: list[str] | None = None) -> int:
         args = [f"name={a.split('=', 1)[1]}" if a.startswith("experiment=") else a for a in args]
     sys.argv = [f"workbench {verb}", *args]
     return run_app(verb, module, args, positional)
+
+
+def shell_or_help(verb: str, args: list[str], argv: list[str]) -> int:
+    """`workbench completion SHELL` (the script), `workbench __complete` (the script's query),
+    Hydra's `-sc install=bash` / `-sc query=bash`, and `workbench help VERB`."""
+    from workbench.cli import completion
+
+    if verb == "help":
+        if not args:
+            print(usage())
+            return 0
+        argv = [args[0], "--help", *args[1:]]
+        return main(argv)
+    if verb == "__complete":
+        print("\n".join(completion.complete_bash(os.environ.get("COMP_LINE", ""))))
+        return 0
+    if verb == "completion":
+        try:
+            print(completion.script(args[0] if args else "bash"), end="")
+        except WorkbenchError as exc:
+            print(f"workbench completion: error: {exc}", file=sys.stderr)
+            return EXIT_USAGE
+        return 0
+    flag = "-sc" if "-sc" in argv else "--shell-completion"
+    request = argv[argv.index(flag) + 1] if argv.index(flag) + 1 < len(argv) else ""
+    action, _, shell = request.partition("=")
+    if action == "query":
+        print(completion.hydra_query(os.environ.get("COMP_LINE", "")))
+    elif action == "install":
+        print(completion.script(shell or "bash"), end="")
+    elif action == "uninstall":
+        print("complete -r workbench")
+    else:
+        print(f"workbench: error: {flag} {request!r}: expected install=bash, uninstall=bash or query=bash",
+              file=sys.stderr)
+        return EXIT_USAGE
+    return 0
 
 
 def did_you_mean(word: str, options) -> str:
@@ -180,9 +220,11 @@ def user_error(exc: BaseException, verb: str, positional: str | None) -> str | N
     if isinstance(exc, WorkbenchError):
         return str(exc)
     if isinstance(exc, MissingConfigException) and exc.options and exc.missing_cfg_file:
+        from workbench.cli.help import INTERNAL_OPTIONS
+
         group, _, name = exc.missing_cfg_file.rpartition("/")
-        return (f"{group}={name}: no such option; one of {', '.join(exc.options)}"
-                f"{did_you_mean(name, exc.options)}")
+        options = [o for o in exc.options if o not in INTERNAL_OPTIONS]
+        return f"{group}={name}: no such option; one of {', '.join(options)}{did_you_mean(name, options)}"
     cause = exc.__cause__ if isinstance(exc, HydraException) and exc.__cause__ is not None else exc
     if isinstance(cause, MissingMandatoryValue):
         key = getattr(cause, "full_key", "") or ""

@@ -63,16 +63,12 @@ def primary_defaults(config: str) -> list:
     return (yaml.safe_load((Path(CONF_DIR) / f"{config}.yaml").read_text()) or {}).get("defaults", [])
 
 
+@cache
 def schema_type(config: str) -> type:
-    """The dataclass of a primary config: its ``*_schema`` default, as the ConfigStore holds it."""
-    from hydra.core.config_store import ConfigStore
-    from omegaconf import OmegaConf
+    """The dataclass of a primary config: its ``*_schema`` default."""
+    from workbench.experiment import schemas
 
-    from workbench.experiment import register_configs
-
-    register_configs()
-    name = next(d for d in primary_defaults(config) if isinstance(d, str) and d.endswith("_schema"))
-    return OmegaConf.get_type(ConfigStore.instance().load(f"{name}.yaml").node)
+    return schemas()[next(d for d in primary_defaults(config) if isinstance(d, str) and d.endswith("_schema"))]
 
 
 @dataclass(frozen=True)
@@ -83,38 +79,37 @@ class Group:
 
 
 @cache
-def group_options(group: str) -> tuple[str, ...]:
-    """A config group's options as Hydra finds them (conf/, the ConfigStore, Hydra's plugins),
-    without the internal ``schema``."""
+def group_options(names: tuple[str, ...]) -> dict[str, tuple[str, ...]]:
+    """Config groups' options as Hydra finds them (conf/, the ConfigStore, Hydra's plugins), without
+    the internal ``schema``."""
     from hydra import initialize_config_dir
     from hydra.core.global_hydra import GlobalHydra
 
     from workbench.apps import CONF_DIR
-    from workbench.experiment import register_configs
+    from workbench.experiment import register_presets
 
-    register_configs()
-    if GlobalHydra.instance().is_initialized():
-        found = GlobalHydra.instance().config_loader().get_group_options(group)
-    else:
-        with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
-            found = GlobalHydra.instance().config_loader().get_group_options(group)
-    return tuple(o for o in found if o not in INTERNAL_OPTIONS)
+    register_presets()  # the schemas are left out: storing them costs ~0.5 s, and `schema` is not offered
+    with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
+        loader = GlobalHydra.instance().config_loader()
+        return {g: tuple(o for o in loader.get_group_options(g) if o not in INTERNAL_OPTIONS) for g in names}
 
 
-def groups(config: str) -> list[Group]:
+@cache
+def groups(config: str) -> tuple[Group, ...]:
     """The groups ``conf/<config>.yaml`` composes (its defaults list), then the launcher where it sweeps."""
     from workbench.apps import CONF_DIR
 
-    out = []
+    chosen = []
     for entry in primary_defaults(config):
         if isinstance(entry, dict):
             ((key, choice),) = entry.items()
             if not key.startswith("override "):
-                out.append(Group(key, str(choice), group_options(key)))
+                chosen.append((key, str(choice)))
     primary = yaml.safe_load((Path(CONF_DIR) / f"{config}.yaml").read_text()) or {}
     if "sweep" in (primary.get("hydra") or {}):
-        out += [Group(g, "basic", group_options(g)) for g in SWEEP_GROUPS]
-    return out
+        chosen += [(g, "basic") for g in SWEEP_GROUPS]
+    options = group_options(tuple(g for g, _ in chosen))
+    return tuple(Group(g, choice, options[g]) for g, choice in chosen)
 
 
 def positional_name(key: str) -> str:
