@@ -9,9 +9,9 @@ defaults:
 
 hydra:
   run:
-    dir: ${out_dir}/${name}/${now:%Y-%m-%d_%H-%M-%S}
+    dir: ${recordings_dir}/${name}/${now:%Y-%m-%d_%H-%M-%S}
   sweep:
-    dir: ${out_dir}/${name}/multirun_${now:%Y-%m-%d_%H-%M-%S}
+    dir: ${recordings_dir}/${name}/multirun_${now:%Y-%m-%d_%H-%M-%S}
     subdir: ${hydra.job.num}
   job:
     chdir: false

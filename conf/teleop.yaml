@@ -16,6 +16,6 @@ record:
 
 hydra:
   run:
-    dir: ${out_dir}/${name}/${now:%Y-%m-%d_%H-%M-%S}
+    dir: ${recordings_dir}/${name}/${now:%Y-%m-%d_%H-%M-%S}
   job:
     chdir: false

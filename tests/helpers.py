@@ -117,7 +117,7 @@ def rgb(data: bytes) -> np.ndarray:
 # --- teleoperation ------------------------------------------------------------------------------
 
 def teleop_config(tmp_path, *overrides):
-    return make_config("cell=precision", "teleop.live=off", f"out_dir={tmp_path}", *overrides, name="teleop")
+    return make_config("cell=precision", "teleop.live=off", f"recordings_dir={tmp_path}", *overrides, name="teleop")
 
 
 def final_state(path) -> dict:

@@ -10,7 +10,7 @@ from dataclasses import MISSING as MISSING_FIELD
 from dataclasses import dataclass, field, fields, is_dataclass, make_dataclass
 from typing import Any, Optional, Sequence, get_type_hints
 
-from omegaconf import MISSING
+from omegaconf import MISSING, OmegaConf
 
 
 @dataclass
@@ -214,7 +214,7 @@ class Config:
     name: str = "pick_insert"  # experiment name: recordings/<name>/, reports/<name>/
     seed: int = 0
     demos: int = 3  # demonstrations per run
-    out_dir: str = "recordings"
+    recordings_dir: str = "recordings"  # runs go to <recordings_dir>/<name>/<time>/ (was out_dir)
     # demonstrations recorded at once, each in its own process with its own writer, with the files
     # of one after another; 0 = the cores available, shared among the jobs a parallel launcher (or
     # `workbench reproduce`) runs at once (workbench.apps.jobs); 1 = one at a time in this process
@@ -235,7 +235,7 @@ class StageConfig:
 
     run: str = ""  # a run or sweep directory; empty = newest run of `name`
     name: str = "pick_insert"
-    recordings_dir: str = "recordings"
+    recordings_dir: str = "recordings"  # where the newest run of `name` is looked for: <recordings_dir>/<name>/
     # evaluation runs (closed-loop seeds, skill executions, the insertion study's runs) made at
     # once, as `workbench record`'s jobs (its results the same as one after another)
     jobs: int = 0
@@ -247,8 +247,10 @@ class StageConfig:
 class ReportConfig:
     run: str = ""  # a run directory (or one .mcap); empty = newest run of `name`
     name: str = "pick_insert"
-    out_dir: str = "reports"
-    recordings_dir: str = "recordings"
+    recordings_dir: str = "recordings"  # where the newest run of `name` is looked for: <recordings_dir>/<name>/
+    # a run's report goes to <reports_dir>/<experiment>/<run folder>/ (a sweep job's: <sweep>/<job>/),
+    # a sweep's to <reports_dir>/<experiment>/<sweep folder>/ (was out_dir)
+    reports_dir: str = "reports"
     keyframes: int = 6  # frames per camera in the grid
 
 
@@ -259,14 +261,31 @@ class ReproduceConfig:
     size: str = "full"  # quick (`make demo`: every experiment at a reduced size) | full (the papers' protocols)
     presets: list[str] = field(default_factory=list)  # the presets to run, in this order; [] = all
     jobs: int = 0  # presets run at once (each its stages in order); 0 = the cores available
-    out_dir: str = "recordings"  # where the runs go: <out_dir>/<preset>/reproduce_<size>_<time>/
-    reports_dir: str = "reports"  # where the reports go: <reports_dir>/<name>/
+    recordings_dir: str = "recordings"  # the runs: <recordings_dir>/<preset>/reproduce_<size>_<time>/ (was out_dir)
+    reports_dir: str = "reports"  # the reports: <reports_dir>/<name>/reproduce_<size>_<time>/
 
 
 @dataclass
 class FileConfig:
     file: str = MISSING  # path of a .mcap or .rrd
     web: bool = False  # view: serve the web viewer instead of opening a window
+
+
+# keys renamed (old name -> new); a config recorded before (a run's .hydra/config.yaml) is read with
+# its old keys under the new names (workbench.experiment.structured)
+RENAMED = {"out_dir": "recordings_dir"}
+
+
+def renamed(data: Any) -> Any:
+    """A recorded config (a mapping) with the top-level keys of ``RENAMED`` under their new names."""
+    if not any(old in data for old in RENAMED):
+        return data
+    out = OmegaConf.to_container(data) if OmegaConf.is_config(data) else dict(data)
+    for old, new in RENAMED.items():
+        if old in out:
+            value = out.pop(old)
+            out.setdefault(new, value)
+    return out
 
 
 def _same_default(f) -> Any:

@@ -19,7 +19,8 @@ from typing import TYPE_CHECKING, Any, Callable, ClassVar, Iterable, Mapping, Se
 
 from omegaconf import OmegaConf
 
-from workbench.config import Config, DemoConfig, FileConfig, ReportConfig, ReproduceConfig, StageConfig, schema
+from workbench.config import (Config, DemoConfig, FileConfig, ReportConfig, ReproduceConfig, StageConfig, renamed,
+                              schema)
 from workbench.errors import ConfigError
 from workbench.record.rundir import RunDir
 
@@ -93,7 +94,7 @@ class Protocol:
         for stage in self.stages:
             head = [f"experiment={self.preset}", f"hydra.run.dir={run_dir}"] if stage == "record" else [f"run={run_dir}"]
             if stage == "report":
-                head.append(f"out_dir={reports_dir}")
+                head.append(f"reports_dir={reports_dir}")
             out.append((stage, [stage, *head, *overrides.get(stage, ())]))
         return out
 
@@ -261,9 +262,10 @@ def stage_schema() -> type:
 
 
 def structured(cfg=None):
-    """An OmegaConf config on the full schema (with ``cfg``, a dict or config, merged on)."""
+    """An OmegaConf config on the full schema (with ``cfg``, a dict or config, merged on; a recorded
+    config's renamed keys, ``workbench.config.RENAMED``, under their new names)."""
     base = OmegaConf.structured(config_schema())
-    return base if cfg is None else OmegaConf.merge(base, cfg)
+    return base if cfg is None else OmegaConf.merge(base, renamed(cfg))
 
 
 def schemas() -> dict[str, type]:

@@ -15,7 +15,8 @@ def test_report_app(recorded_run, tmp_path):
     if not WORKBENCH.exists():
         pytest.skip(f"{WORKBENCH} missing: run `.venv/bin/pip install -e .`")
     out = subprocess.run([str(WORKBENCH), "report", f"run={recorded_run / 'demo_000.mcap'}",
-                          f"out_dir={tmp_path}", "keyframes=2"], capture_output=True, text=True, timeout=300)
+                          f"reports_dir={tmp_path}", "keyframes=2"], capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, out.stderr
-    assert (tmp_path / "pick_insert" / "index.html").is_file() and (tmp_path / "pick_insert" / "index.md").is_file()
-    assert str(tmp_path / "pick_insert" / "index.html") in out.stdout
+    folder = tmp_path / "pick_insert" / recorded_run.name  # a folder per run
+    assert (folder / "index.html").is_file() and (folder / "index.md").is_file()
+    assert str(folder / "index.html") in out.stdout

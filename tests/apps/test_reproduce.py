@@ -21,7 +21,7 @@ def test_commands_at_each_size():
         "record": ["record", "experiment=amp_hmm", f"hydra.run.dir={run}", "demos=3"],
         "learn": ["learn", f"run={run}"],
         "evaluate": ["evaluate", f"run={run}", "evaluate.closed_loop_seeds=1"],
-        "report": ["report", f"run={run}", f"out_dir={reports}"],
+        "report": ["report", f"run={run}", f"reports_dir={reports}"],
     }
     assert dict(protocol.commands("full", run, reports))["record"] == ["record", "experiment=amp_hmm",
                                                                        f"hydra.run.dir={run}"]

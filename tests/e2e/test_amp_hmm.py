@@ -28,12 +28,12 @@ def amp_work(work: Path) -> Path:
     only) into rec/, then learned, evaluated (with one closed-loop run of the gear: grasp, handover,
     alignment, insert2, never demonstrated as a whole) and reported into reports/."""
     out = workbench("record", "experiment=amp_hmm", "demos=2", "amp.order=[part04,part11]", "seed=3",
-                    "record.rerun=false", "out_dir=rec", cwd=work)
+                    "record.rerun=false", "recordings_dir=rec", cwd=work)
     (work / "record.stdout").write_text(out)
     (run,) = list((work / "rec" / "amp_hmm").iterdir())
     workbench("learn", f"run={run}", cwd=work)
     workbench("evaluate", f"run={run}", "evaluate.closed_loop_seeds=1", cwd=work)
-    workbench("report", f"run={run}", "out_dir=reports", cwd=work)
+    workbench("report", f"run={run}", "reports_dir=reports", cwd=work)
     return work
 
 
@@ -102,14 +102,15 @@ def test_learn_evaluate_report(amp_work, amp_run):
     assert ("finetuned" in loop) == left_out
     final = loop["finetuned"]["runs"][0] if left_out else run
     assert final["success"] and final["outcome"] == "success" and final["depth_mm"] > 0.9 * 16.0, final
-    page = (amp_work / "reports" / "amp_hmm" / "index.md").read_text()
+    (run,) = list((amp_work / "rec" / "amp_hmm").iterdir())
+    page = (amp_work / "reports" / "amp_hmm" / run.name / "index.md").read_text()
     for text in ("BLEU", "Leave one part out", "Closed loop", "sacrebleu"):
         assert text.lower() in page.lower(), text
 
 
 @background_run
 def script_work(work: Path) -> Path:
-    workbench("run-script", str(ROOT / "examples" / "modular_peg.amp"), "cell=modular", "out_dir=rec", cwd=work)
+    workbench("run-script", str(ROOT / "examples" / "modular_peg.amp"), "cell=modular", "recordings_dir=rec", cwd=work)
     return work
 
 
@@ -125,7 +126,7 @@ def test_run_script_executes_a_script_file(script_work):
 def test_a_malformed_script_is_refused_before_anything_runs(tmp_path):
     bad = tmp_path / "bad.amp"
     bad.write_text("RobotMove home\nAxisMove 9 1.0\nIO gripper on\n")
-    out = subprocess.run([WORKBENCH, "run-script", str(bad), "cell=modular", "out_dir=rec"], cwd=tmp_path,
+    out = subprocess.run([WORKBENCH, "run-script", str(bad), "cell=modular", "recordings_dir=rec"], cwd=tmp_path,
                          capture_output=True, text=True, timeout=300)
     assert out.returncode != 0
     assert f"{bad}:2:10: expected axis: an axis number" in out.stderr
@@ -138,11 +139,11 @@ def sweep_work(work: Path) -> Path:
     box, a third of part 9's simulation time; MCAP only) into rec/, then learn, evaluate (no closed
     loop) and report over the sweep (no keyframes) into reports/."""
     workbench("record", "--multirun", "experiment=amp_hmm", "demos=1", "amp.order=[part10]", "seed=0,1",
-              "learn.n_states=0,3", "record.rerun=false", "out_dir=rec", cwd=work)
+              "learn.n_states=0,3", "record.rerun=false", "recordings_dir=rec", cwd=work)
     (sweep,) = list((work / "rec" / "amp_hmm").iterdir())
     workbench("learn", f"run={sweep}", cwd=work)
     workbench("evaluate", f"run={sweep}", "evaluate.closed_loop_seeds=0", cwd=work)
-    workbench("report", f"run={sweep}", "out_dir=reports", "keyframes=0", cwd=work)
+    workbench("report", f"run={sweep}", "reports_dir=reports", "keyframes=0", cwd=work)
     return work
 
 

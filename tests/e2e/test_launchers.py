@@ -1,6 +1,6 @@
 """`workbench record --multirun` through Hydra's launcher plugins: a 2-job sweep (seed=0,1, one demo
 each) with submitit's local executor and with joblib; every job must leave a readable recording in
-its sweep directory, ${out_dir}/${name}/multirun_<time>/<job num>."""
+its sweep directory, ${recordings_dir}/${name}/multirun_<time>/<job num>."""
 
 from __future__ import annotations
 
@@ -43,7 +43,7 @@ def run_sweep(tmp_path: Path, launcher: str, *extra: str) -> Path:
         pytest.skip("the `workbench` console script is not installed next to this python")
     out_dir = tmp_path / "recordings"
     cmd = [str(WORKBENCH), "record", "--multirun", f"seed={','.join(map(str, SEEDS))}", "demos=1",
-           f"out_dir={out_dir}", f"hydra/launcher={launcher}", *extra]
+           f"recordings_dir={out_dir}", f"hydra/launcher={launcher}", *extra]
     env = dict(os.environ, HYDRA_FULL_ERROR="1")
     proc = subprocess.Popen(cmd, cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True, start_new_session=True)
@@ -97,7 +97,7 @@ def test_sweep_with_joblib(tmp_path):
     check_jobs(sweep, max(1, cores() // len(SEEDS)))  # n_jobs jobs at once share the cores
     # the sweep's report: a page aggregating the jobs (mean ± std over seeds), one report per job
     reports = tmp_path / "reports"
-    out = subprocess.run([str(WORKBENCH), "report", f"run={sweep}", f"out_dir={reports}"], capture_output=True,
+    out = subprocess.run([str(WORKBENCH), "report", f"run={sweep}", f"reports_dir={reports}"], capture_output=True,
                          text=True, timeout=TIMEOUT_S)
     assert out.returncode == 0, _readable(out.stderr)
     page = reports / "pick_insert" / sweep.name

@@ -145,7 +145,7 @@ def test_a_new_experiment_records_and_reports_without_touching_the_workbench(tmp
     assert set(abs(jogs["x_mm"].diff().dropna().round(6))) == {10.0}
 
     workbench("report", "experiment=toy", cwd=work, env=env)
-    md = (work / "reports" / "toy" / "index.md").read_text()
+    md = (work / "reports" / "toy" / run_dir.name / "index.md").read_text()  # a folder per run
     assert "## Toy jogs" in md and "| demo_001 | 4 |" in md
 
     # `workbench reproduce` runs its protocol: record and report, at the quick size (one demo)
@@ -154,4 +154,4 @@ def test_a_new_experiment_records_and_reports_without_touching_the_workbench(tmp
     assert len(json.loads((quick / "run.json").read_text())["demos"]) == 1
     assert (quick / "record.log").is_file() and (quick / "report.log").is_file()
     assert "| toy | record |" in out and "| toy | report |" in out and "ok" in out, out
-    assert str(Path("reports") / "toy" / "index.html") in out
+    assert str(Path("reports") / "toy" / quick.name / "index.html") in out

@@ -27,7 +27,7 @@ def run(work: Path) -> Path:
     """One full sleeve-cavity demonstration and three pose alignments, seed 0, recorded (MCAP only);
     the skill learned from them and its pose alignment executed once."""
     workbench("record", "experiment=precision_align", "demos=4", "precision.full_demos=1", "record.rerun=false",
-              "out_dir=rec", cwd=work)
+              "recordings_dir=rec", cwd=work)
     (run_dir,) = (work / "rec" / "precision_align").iterdir()
     workbench("learn", f"run={run_dir}", cwd=run_dir)
     workbench("evaluate", f"run={run_dir}", "evaluate.executions=1", "evaluate.stages=1", cwd=run_dir)

@@ -1,4 +1,5 @@
-"""`workbench report [RUN]`: write <out_dir>/<experiment>/index.md and a self-contained index.html."""
+"""`workbench report [RUN]`: write <reports_dir>/<experiment>/<run folder>/index.md and a self-contained
+index.html (a sweep: <reports_dir>/<experiment>/<sweep folder>/, with each job's report in <job>/)."""
 
 from __future__ import annotations
 
@@ -17,12 +18,12 @@ register_configs()
 def main(cfg) -> None:
     run = RunDir.find(cfg.run, cfg.recordings_dir, cfg.name)
     experiment = for_run(run.path)
-    if run.is_sweep:  # reports/<experiment>/<sweep dir name>/, one sub-report per job
-        name = run.jobs()[0].summary().get("experiment", cfg.name)
-        page = build_sweep_report(run.path, Path(cfg.out_dir) / name / run.path.name, cfg.keyframes, experiment)
+    first = run.jobs()[0] if run.is_sweep else run
+    out = Path(cfg.reports_dir) / first.summary().get("experiment", cfg.name) / run.report_folder
+    if run.is_sweep:  # one sub-report per job, in <job>/
+        page = build_sweep_report(run.path, out, cfg.keyframes, experiment)
     else:
-        name = run.summary().get("experiment", cfg.name)
-        page = build_report(run.path, Path(cfg.out_dir) / name, keyframes=cfg.keyframes, experiment=experiment)
+        page = build_report(run.path, out, keyframes=cfg.keyframes, experiment=experiment)
     print(f"report of {run.path}:\n  {page}\n  {page.with_name('index.md')}")
 
 

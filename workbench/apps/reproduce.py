@@ -23,6 +23,7 @@ from workbench.apps import hydra_app
 from workbench.errors import ConfigError
 from workbench.experiment import Protocol, experiments, register_configs
 from workbench.parallel import cores, resolve_jobs
+from workbench.record.rundir import RunDir
 
 register_configs()
 SIZES = ("quick", "full")
@@ -50,12 +51,12 @@ class Chain:
 PARALLEL_STAGES = ("record", "evaluate")  # the stages whose units (demos, evaluation runs) take `jobs=`
 
 
-def plan(protocols: list[Protocol], size: str, out_dir: Path, reports_dir: Path, stamp: str,
+def plan(protocols: list[Protocol], size: str, recordings_dir: Path, reports_dir: Path, stamp: str,
          stage_jobs: int = 0) -> list[Chain]:
     """Each preset's stages; ``stage_jobs`` > 0: the ``jobs=`` of its record and evaluate stages."""
     chains = []
     for protocol in protocols:
-        run_dir = out_dir / protocol.preset / f"reproduce_{size}_{stamp}"
+        run_dir = recordings_dir / protocol.preset / f"reproduce_{size}_{stamp}"
         chain = Chain(protocol, run_dir)
         for stage, args in protocol.commands(size, run_dir, reports_dir):
             if stage_jobs and stage in PARALLEL_STAGES:
@@ -113,7 +114,7 @@ def main(cfg) -> None:
     jobs = resolve_jobs(cfg.jobs, len(protocols))
     # the cores shared among the presets that run at once: each stage's demos and runs take its share
     stage_jobs = max(1, cores() // jobs)
-    chains = plan(protocols, cfg.size, Path(cfg.out_dir), Path(cfg.reports_dir),
+    chains = plan(protocols, cfg.size, Path(cfg.recordings_dir), Path(cfg.reports_dir),
                   datetime.now().strftime("%Y-%m-%d_%H-%M-%S"), stage_jobs)
     print(f"reproduce, size {cfg.size}: {len(chains)} presets, {jobs} at once, "
           f"{stage_jobs} process{'es' if stage_jobs > 1 else ''} each for their demos and evaluation runs")
@@ -131,7 +132,7 @@ def main(cfg) -> None:
     for chain in chains:
         report = next((s for s in chain.stages if s.stage == "report"), None)
         if report is not None and report.status == "ok":
-            print(f"  {Path(cfg.reports_dir) / chain.protocol.name / 'index.html'}")
+            print(f"  {Path(cfg.reports_dir) / chain.protocol.name / RunDir(chain.run_dir).report_folder / 'index.html'}")
     if any(s.status != "ok" for chain in chains for s in chain.stages):
         raise SystemExit(1)
 

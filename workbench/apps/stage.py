@@ -45,7 +45,7 @@ def job_config(run_dir: Path, cfg, task_overrides: list[str]) -> DictConfig:
     job = structured()
     if recorded.is_file():
         try:
-            job = OmegaConf.merge(job, OmegaConf.load(recorded))
+            job = structured(OmegaConf.load(recorded))
         except Exception as exc:  # omegaconf's errors name the key, not the file
             raise ConfigError(str(recorded), f"does not match the config schema: {exc}") from None
     else:

@@ -31,7 +31,7 @@ from workbench.experiment import Verb, experiments  # noqa: E402 (after the thre
 
 VERBS = {
     "record": ("workbench.apps.record", None, "record scripted demonstrations (Hydra overrides)"),
-    "report": ("workbench.apps.report", "run", "write reports/<experiment>/index.{md,html}"),
+    "report": ("workbench.apps.report", "run", "write reports/<experiment>/<run>/index.{md,html}"),
     "learn": ("workbench.apps.learn", "run", "fit the models of a run as its experiment defines them: <run>/models/"),
     "evaluate": ("workbench.apps.evaluate", "run", "evaluate a run as its experiment defines it (BLEU, Table I, ...): <run>/evaluation.json"),
     "view": ("workbench.apps.view", "file", "open a .rrd (or .mcap) in the Rerun viewer"),
@@ -49,11 +49,37 @@ NAMED_BY_EXPERIMENT = ("learn", "evaluate", "report")
 CONFIG_NAMES = {"record": "config", "learn": "stage", "evaluate": "stage", "report": "report", "view": "file",
                 "recover": "file", "reproduce": "reproduce", "teleop": "teleop"}  # each app's primary config
 EXIT_USAGE = 2
+# keys renamed (the old spelling, which users' scripts have -> the key it is now), by primary config:
+# recordings go to `recordings_dir`, reports to `reports_dir`, in every verb
+RENAMED = {"config": {"out_dir": "recordings_dir"}, "teleop": {"out_dir": "recordings_dir"},
+           "reproduce": {"out_dir": "recordings_dir"}, "report": {"out_dir": "reports_dir"}}
 
 
 def experiment_verbs() -> dict[str, Verb]:
     """Verbs the experiments add (e.g. amp_hmm's run-script)."""
     return {name: verb for exp in experiments().values() for name, verb in exp.verbs().items()}
+
+
+def primary_config(verb: str) -> str | None:
+    """The primary config (conf/<name>.yaml) of a verb; an experiment's verb: that of its app's verb."""
+    if verb in VERBS:
+        return CONFIG_NAMES.get(verb)
+    app = experiment_verbs()[verb].app
+    return next((CONFIG_NAMES.get(v) for v, (module, _, _) in VERBS.items() if module == app), None)
+
+
+def renamed_keys(verb: str, args: list[str]) -> list[str]:
+    """``args`` with the old spellings of renamed keys (``RENAMED``) as the new ones, each noted once."""
+    renames = RENAMED.get(primary_config(verb) or "", {})
+    out = []
+    for arg in args:
+        sign = arg[: len(arg) - len(arg.lstrip("+~"))]
+        key, eq, value = arg[len(sign):].partition("=")
+        if key in renames:
+            print(f"workbench {verb}: note: {key} is now {renames[key]} (the old name works, for now)", file=sys.stderr)
+            arg = f"{sign}{renames[key]}{eq}{value}"
+        out.append(arg)
+    return out
 
 
 def usage() -> str:
@@ -97,7 +123,7 @@ def main(argv: list[str] | None = None) -> int:
         (module, positional, _), prefix = VERBS[verb], []
     if positional and args and "=" not in args[0] and not args[0].startswith("-"):
         args = [f"{positional}='{args[0]}'", *args[1:]]  # quoted: paths may hold Hydra syntax
-    args = prefix + args
+    args = prefix + renamed_keys(verb, args)
     if verb == "teleop":  # `replay=FILE` is short for teleop.replay (quoted: paths may hold Hydra syntax)
         args = [f"teleop.replay='{a.split('=', 1)[1]}'" if a.startswith("replay=") else a for a in args]
     if verb in NAMED_BY_EXPERIMENT:  # `experiment=X` finds the runs of experiment X, as `record` made them

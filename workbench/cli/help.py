@@ -38,14 +38,14 @@ class VerbSpec:
 
 def spec(verb: str) -> VerbSpec:
     """The help parts of a built-in verb or an experiment's verb."""
-    from workbench.cli import CONFIG_NAMES, VERBS, experiment_verbs
+    from workbench.cli import VERBS, experiment_verbs, primary_config
 
     if verb in VERBS:
         app, positional, purpose = VERBS[verb]
-        return VerbSpec(verb, purpose, app, CONFIG_NAMES.get(verb), positional, (), UNUSED.get(verb, ()))
+        return VerbSpec(verb, purpose, app, primary_config(verb), positional, (), UNUSED.get(verb, ()))
     extra = experiment_verbs()[verb]
     like = next(v for v, (app, _, _) in VERBS.items() if app == extra.app)  # the built-in verb of its app
-    return VerbSpec(verb, extra.help, extra.app, CONFIG_NAMES.get(like), extra.positional, extra.overrides,
+    return VerbSpec(verb, extra.help, extra.app, primary_config(verb), extra.positional, extra.overrides,
                     UNUSED.get(like, ()))
 
 

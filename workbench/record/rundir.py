@@ -199,6 +199,16 @@ class RunDir:
         jobs = [p.parent for p in self.path.glob("*/run.json")]
         return [RunDir(p) for p in sorted(jobs, key=lambda p: (len(p.name), p.name))]
 
+    @property
+    def report_folder(self) -> Path:
+        """Where `workbench report` puts its report below ``<reports_dir>/<experiment>/``: the run's
+        folder name (``2026-01-02_10-11-12``, ``reproduce_quick_<time>``), ``<sweep>/<job>`` for one
+        job of a sweep (where the sweep's report puts it), a sweep's folder name for the sweep; so no
+        run's report replaces another's."""
+        if not self.is_sweep and RunDir(self.path.parent).is_sweep:
+            return Path(self.path.parent.name) / self.path.name
+        return Path(self.path.name)
+
     def runs(self) -> list["RunDir"]:
         """Every run it names: the jobs of a sweep, or itself."""
         return self.jobs() if self.is_sweep else [self]

@@ -12,7 +12,7 @@
 #
 # The jobs run the submitting interpreter (this venv's python) on the compute nodes, so the repo and
 # the venv must be on a shared filesystem; hydra.launcher.setup='[module load ...]' adds shell lines
-# to the sbatch script. Recordings go to the sweep dir, ${out_dir}/${name}/multirun_<time>/<job num>;
+# to the sbatch script. Recordings go to the sweep dir, ${recordings_dir}/${name}/multirun_<time>/<job num>;
 # submitit's logs and pickles go to <sweep dir>/.submitit/<job id>/.
 defaults:
   - submitit_slurm
