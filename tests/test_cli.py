@@ -2,6 +2,8 @@
 values named, missing files named (no run is made; `workbench record`'s is in tests/e2e/test_record.py)."""
 
 import os
+import shlex
+import shutil
 import subprocess
 
 import pytest
@@ -69,4 +71,124 @@ def test_bad_values_name_the_key_and_what_was_expected(tmp_path):
 def test_view_and_recover_name_a_missing_file(tmp_path):
     for verb in ("view", "recover"):
         out = _run(verb, str(tmp_path / "gone.rrd"))
-        assert out.returncode != 0 and "no such recording" in out.stderr, verb
+        assert out.returncode == 2 and "no such recording" in out.stderr, verb
+        assert "Error executing job" not in out.stderr and "Traceback" not in out.stderr, verb
+
+
+# --- help where users look (issue 17 item 2) ----------------------------------------------------
+
+def _help(verb: str, capsys) -> str:
+    from workbench.cli import main
+
+    assert main([verb, "--help"]) == 0
+    return capsys.readouterr().out
+
+
+def _groups_section(text: str) -> str:
+    start = text.find("config groups")
+    return text[start:text.index("\nkeys (", start)] if start >= 0 else ""
+
+
+def test_every_verb_has_a_help_with_its_purpose_argument_and_documented_keys(capsys):
+    from workbench.cli import VERBS, experiment_verbs
+
+    for verb in [*VERBS, *experiment_verbs()]:
+        text = _help(verb, capsys)
+        purpose = VERBS[verb][2] if verb in VERBS else experiment_verbs()[verb].help
+        assert text.startswith(f"usage: workbench {verb}") and purpose in text, verb
+        assert "== Config ==" not in text and "_target_" not in text, verb  # not Hydra's dump
+        assert " schema" not in _groups_section(text) and "\n  schema" not in text, verb
+    record = _help("record", capsys)
+    assert len(record.splitlines()) < 560
+    assert "usage: workbench record [KEY=VALUE ...] [--multirun]" in record
+    # a documented key: its type, default, unit and comment, read from workbench/config.py
+    assert any(line.startswith("  dt: float = 0.001 s") and "fixed time step" in line for line in record.splitlines())
+    assert any(line.startswith("  demos: int = 3") and "demonstrations per run" in line for line in record.splitlines())
+    assert "\ncell.cameras.NAME:  (CameraConfig)" in record
+    groups = _groups_section(record)
+    assert "*gantry" in groups and "precision_oblique" in groups and "joblib" in groups and "teleop:" not in record
+    report = _help("report", capsys)
+    assert "usage: workbench report [RUN]" in report and "RUN  sets run: a run directory" in report
+    assert "reports_dir: str = reports" in report and "config groups" not in report  # report composes none
+    view = _help("view", capsys)
+    assert "usage: workbench view [FILE]" in view and "FILE  sets file: path of a .mcap or .rrd" in view
+    assert "web: bool = false" in view and "web:" not in _help("recover", capsys)
+    script = _help("run-script", capsys)
+    assert "[SCRIPT]" in script and "demo=amp demos=1 name=run_script" in script
+    teleop = _help("teleop", capsys)
+    assert "follows the config: teleop_${cell}" in teleop and "\n  demos:" not in teleop
+
+
+def test_help_narrows_to_a_node_and_hydra_keeps_its_own(tmp_path):
+    out = _run("record", "--help", "physics")
+    assert out.returncode == 0 and "physics:  (PhysicsConfig)" in out.stdout and "CameraConfig" not in out.stdout
+    job = _run("record", "--cfg", "job")  # Hydra's composed config, as before
+    assert job.returncode == 0 and "recordings_dir: recordings" in job.stdout and "cameras:" in job.stdout
+
+
+def _bash_complete(line: str) -> list[str]:
+    """What bash offers for ``line`` (the cursor at its end): the emitted script's function run in a
+    real bash, as bash runs it on <Tab> (COMP_LINE, COMP_POINT, COMP_WORDS, COMP_CWORD)."""
+    words = line.split() + ([""] if line.endswith(" ") else [])
+    script = f"""
+source <("{VENV_BIN / 'workbench'}" completion bash)
+COMP_LINE={shlex.quote(line)}; COMP_POINT=${{#COMP_LINE}}
+COMP_WORDS=("{VENV_BIN / 'workbench'}" {' '.join(shlex.quote(w) for w in words[1:])}); COMP_CWORD={len(words) - 1}
+_workbench
+printf '%s\\n' "${{COMPREPLY[@]}}"
+"""
+    out = subprocess.run(["bash", "--norc", "-c", script], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    return [w for w in out.stdout.splitlines() if w]
+
+
+def test_bash_completes_verbs_groups_and_keys():
+    assert _bash_complete("workbench rec") == ["record", "recover"]
+    # bash splits at `=`: it completes the option after it
+    assert _bash_complete("workbench record experiment=am") == ["amp_hmm"]
+    assert _bash_complete("workbench record demo") == ["demo.", "demo=", "demos="]
+    assert _bash_complete("workbench record physics.d") == ["physics.dt="]
+    # a dict's entries from the config the line composes: the precision cell's cameras
+    assert _bash_complete("workbench record cell=precision cell.cameras.s") == ["cell.cameras.side."]
+    # Hydra's protocol (its own script asks `workbench -sc query=bash`, with `=` kept in the words)
+    hydra = subprocess.run([str(VENV_BIN / "workbench"), "-sc", "query=bash"], capture_output=True, text=True,
+                           timeout=120, env={**os.environ, "COMP_LINE": "workbench record cell=pre"})
+    assert hydra.returncode == 0 and hydra.stdout.split() == ["cell=precision", "cell=precision_oblique"]
+    install = _run("record", "--shell-completion", "install=bash")
+    assert install.returncode == 0 and "complete -o default -F _workbench workbench" in install.stdout
+
+
+def test_the_old_folder_names_still_work_with_a_note(tmp_path):
+    old = _run("record", f"out_dir={tmp_path / 'rec'}", "--cfg", "job")
+    assert old.returncode == 0 and f"recordings_dir: {tmp_path / 'rec'}" in old.stdout
+    assert "workbench record: note: out_dir is now recordings_dir" in old.stderr
+    report = _run("report", f"out_dir={tmp_path / 'rep'}", "--cfg", "job")
+    assert report.returncode == 0 and f"reports_dir: {tmp_path / 'rep'}" in report.stdout
+    assert "workbench report: note: out_dir is now reports_dir" in report.stderr
+
+
+def test_a_config_recorded_with_out_dir_reads_as_recordings_dir():
+    from omegaconf import OmegaConf
+
+    from workbench.experiment import structured
+
+    assert structured(OmegaConf.create({"out_dir": "old", "demos": 2})).recordings_dir == "old"
+
+
+@pytest.mark.slow  # two `workbench report` runs on the session's recorded run (~10-25 s on 2 busy cores)
+def test_two_single_run_reports_do_not_overwrite_each_other(recorded_run, tmp_path):
+    runs = tmp_path / "recordings" / "pick_insert"
+    for name in ("first", "second"):
+        shutil.copytree(recorded_run, runs / name)
+    for name in ("first", "second"):
+        out = _run("report", f"run={runs / name}", f"reports_dir={tmp_path / 'reports'}", "keyframes=0")
+        assert out.returncode == 0, out.stderr
+        assert str(tmp_path / "reports" / "pick_insert" / name / "index.html") in out.stdout
+    pages = {name: (tmp_path / "reports" / "pick_insert" / name / "index.md").read_text() for name in ("first", "second")}
+    assert str(runs / "first") in pages["first"] and str(runs / "second") in pages["second"]
+
+
+def test_an_error_inside_an_app_is_our_line_only(tmp_path):
+    out = _run("report", f"run={tmp_path}")  # raised in the report app's task function
+    assert _one_error(out, "report").startswith(f"{tmp_path}: not a run directory")
+    assert "Error executing job" not in out.stderr and len(out.stderr.strip().splitlines()) == 1, out.stderr
