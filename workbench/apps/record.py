@@ -1,4 +1,6 @@
-"""`workbench record`: record cfg.demos scripted demonstrations into the Hydra run directory."""
+"""`workbench record`: record cfg.demos scripted demonstrations into the Hydra run directory,
+<recordings_dir>/<name>/<time>/ (a sweep's job: <recordings_dir>/<name>/multirun_<time>/<job>/), with
+run.json, each demonstration's .mcap and .rrd, and the config Hydra composed (.hydra/)."""
 
 from __future__ import annotations
 

@@ -86,6 +86,8 @@ def usage() -> str:
     lines = ["usage: workbench VERB [ARGS...]", "", "verbs:"]
     lines += [f"  {v:12s} {h}" for v, (_, _, h) in VERBS.items()]
     lines += [f"  {v:12s} {verb.help}" for v, verb in experiment_verbs().items()]
+    lines += [f"  {'help':12s} help VERB: what `workbench VERB --help` prints",
+              f"  {'completion':12s} completion bash: the shell completion script (source <(workbench completion bash))"]
     lines += ["", "ARGS are Hydra overrides (key=value, --multirun, --cfg job, --hydra-help);",
               "`workbench VERB --help` lists a verb's argument, config groups and keys."]
     return "\n".join(lines)
@@ -265,6 +267,8 @@ def user_error(exc: BaseException, verb: str, positional: str | None) -> str | N
             fields = [f.name for f in dataclasses.fields(schema)]
             return f"{key}: not a setting of {schema.__name__}{did_you_mean(name, fields)}"
         return f"{key}: {first}" if key and not first.startswith(str(key)) else first
+    if isinstance(exc, ValueError) and str(exc).startswith("Only one of --run"):  # Hydra's own flags
+        return str(exc)
     if isinstance(exc, HydraException):  # a malformed override, a config that cannot be found
         return str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
     return None
