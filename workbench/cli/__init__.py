@@ -95,7 +95,7 @@ def usage() -> str:
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
-    if not argv or argv[0] in ("-h", "--help", "help"):
+    if not argv or argv[0] in ("-h", "--help") or argv == ["help"]:
         print(usage())
         return 0
     verb, args = argv[0], argv[1:]
@@ -109,8 +109,7 @@ def main(argv: list[str] | None = None) -> int:
     if "-h" in args or "--help" in args:  # ours; Hydra's: --hydra-help, --cfg job
         from workbench.cli.help import verb_help
 
-        print(verb_help(verb, tuple(a for a in args if not a.startswith("-") and "=" not in a)))
-        return 0
+        return emit(verb_help(verb, tuple(a for a in args if not a.startswith("-") and "=" not in a)))
     if verb == "topics":
         from workbench.record.topics import markdown_table  # deferred: it loads rerun (~1.5 s), which the rest need not
 
@@ -168,6 +167,15 @@ def shell_or_help(verb: str, args: list[str], argv: list[str]) -> int:
         print(f"workbench: error: {flag} {request!r}: expected install=bash, uninstall=bash or query=bash",
               file=sys.stderr)
         return EXIT_USAGE
+    return 0
+
+
+def emit(text: str) -> int:
+    """Print ``text``; a reader that stops early (`workbench record --help | head`) is no error."""
+    try:
+        print(text, flush=True)
+    except BrokenPipeError:  # as Python's docs advise: no second error when the interpreter flushes stdout
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
     return 0
 
 
