@@ -115,6 +115,9 @@ def test_every_verb_has_a_help_with_its_purpose_argument_and_documented_keys(cap
     assert "web: bool = false" in view and "web:" not in _help("recover", capsys)
     script = _help("run-script", capsys)
     assert "[SCRIPT]" in script and "demo=amp demos=1 name=run_script" in script
+    from workbench.cli import main
+
+    assert main(["help", "view"]) == 0 and capsys.readouterr().out == view  # `workbench help VERB`
     teleop = _help("teleop", capsys)
     assert "follows the config: teleop_${cell}" in teleop and "\n  demos:" not in teleop
 

@@ -6,6 +6,7 @@ comment, from the structured configs: `workbench.cli.keys`). Hydra's own help st
 from __future__ import annotations
 
 import ast
+import functools
 import importlib.util
 import shutil
 import textwrap
@@ -17,6 +18,7 @@ import yaml
 
 from workbench.cli.keys import Node, nodes
 
+wrap = functools.partial(textwrap.wrap, break_on_hyphens=False, break_long_words=False)  # paths stay whole
 INTERNAL_OPTIONS = ("schema",)  # the structured node a group's YAML files merge onto (`defaults: [schema]`)
 SWEEP_GROUPS = ("hydra/launcher",)  # offered where the primary config sweeps (`hydra.sweep`)
 # keys of a verb's schema that the verb does not use (the schema is shared with other verbs)
@@ -125,7 +127,7 @@ def usage_line(s: VerbSpec) -> str:
 
 
 def _wrap(text: str, width: int, indent: str) -> list[str]:
-    return textwrap.wrap(text, width=width, initial_indent=indent, subsequent_indent=indent) or [indent.rstrip()]
+    return wrap(text, width=width, initial_indent=indent, subsequent_indent=indent) or [indent.rstrip()]
 
 
 def key_lines(node: Node, width: int) -> list[str]:
@@ -133,7 +135,7 @@ def key_lines(node: Node, width: int) -> list[str]:
     lines = []
     if node.path:
         head = f"{node.path}:  ({node.type})" + (f" {node.doc}" if node.doc else "")
-        lines += ["", *textwrap.wrap(head, width=width, subsequent_indent="    ")]
+        lines += ["", *wrap(head, width=width, subsequent_indent="    ")]
     prefix = f"{node.path}." if node.path else ""
     lefts = [f"  {k.path[len(prefix):]}: {k.type} = {k.default}" + (f" {k.unit}" if k.unit else "") for k in node.keys]
     col = min(max((len(x) for x in lefts), default=0) + 2, 46)
@@ -141,7 +143,7 @@ def key_lines(node: Node, width: int) -> list[str]:
         if not key.doc:
             lines.append(left)
         elif len(left) + 2 <= col:
-            wrapped = textwrap.wrap(key.doc, width=max(width - col, 30))
+            wrapped = wrap(key.doc, width=max(width - col, 30))
             lines.append(left.ljust(col) + wrapped[0])
             lines += [" " * col + w for w in wrapped[1:]]
         else:
@@ -157,7 +159,7 @@ def verb_help(verb: str, only: tuple[str, ...] = ()) -> str:
     lines = [usage_line(s), "", s.purpose]
     doc = app_doc(s.app) if s.app and not s.leading else ""  # an experiment's verb: its own line only
     for para in [p for p in doc.split("\n\n") if p.strip()]:
-        lines += ["", *textwrap.wrap(" ".join(para.split()), width=width, initial_indent="  ", subsequent_indent="  ")]
+        lines += ["", *wrap(" ".join(para.split()), width=width, initial_indent="  ", subsequent_indent="  ")]
     if s.leading:
         lines += ["", f"runs `{s.app}` with {' '.join(s.leading)} before your overrides"]
     if s.config is None:
@@ -176,9 +178,9 @@ def verb_help(verb: str, only: tuple[str, ...] = ()) -> str:
                 lines.append(f"  {g.name:16s} follows the config: {g.default}")
             else:
                 opts = "  ".join(f"*{o}" if o == g.default else o for o in g.options)
-                lines += textwrap.wrap(opts, width=width, initial_indent=f"  {g.name:16s} ",
+                lines += wrap(opts, width=width, initial_indent=f"  {g.name:16s} ",
                                        subsequent_indent=" " * 19)
-    lines += ["", *textwrap.wrap(f"keys (KEY=VALUE; a dict's entries are NAME), with the schema's defaults; a group "
+    lines += ["", *wrap(f"keys (KEY=VALUE; a dict's entries are NAME), with the schema's defaults; a group "
                                  f"option sets others (`workbench {verb} ... --cfg job` prints the composed config):",
                                  width=width)]
     for node in tree:
