@@ -125,7 +125,7 @@ def workbench(*args: str, cwd: Path, env: dict) -> str:
 def test_a_new_experiment_records_and_reports_without_touching_the_workbench(tmp_path):
     site = tmp_path / "site"
     install_toy(site)
-    env = {**os.environ, "PYTHONPATH": str(site)}
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(filter(None, [str(site), os.environ.get("PYTHONPATH")]))}
     work = tmp_path / "work"
     work.mkdir()
 
