@@ -11,6 +11,9 @@ exits 2, without a traceback (``WORKBENCH_DEBUG=1`` re-raises it). Other excepti
 keep their traceback. Before a run's folder exists, `record`'s config is composed and checked
 (``workbench.record.recorder.check_run``), and a ``+key=value`` the structured config does not
 define is refused like a typo.
+
+`workbench VERB --help` (`workbench.cli.help`) explains a verb from its app and structured config;
+`workbench completion bash` (`workbench.cli.completion`) completes verbs, groups and keys.
 """
 
 from __future__ import annotations
@@ -95,12 +98,16 @@ def usage() -> str:
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
-    if not argv or argv[0] in ("-h", "--help") or argv == ["help"]:
+    if not argv or argv[0] in ("-h", "--help"):
         print(usage())
         return 0
     verb, args = argv[0], argv[1:]
     if verb in ("completion", "__complete", "help") or "-sc" in argv or "--shell-completion" in argv:
-        return shell_or_help(verb, args, argv)
+        try:
+            return shell_or_help(verb, args, argv)
+        except WorkbenchError as exc:  # a shell there is no completion for
+            print(f"workbench {verb}: error: {exc}", file=sys.stderr)
+            return EXIT_USAGE
     extra = experiment_verbs()
     if verb not in VERBS and verb not in extra:
         hint = did_you_mean(verb, [*VERBS, *extra])
@@ -148,11 +155,7 @@ def shell_or_help(verb: str, args: list[str], argv: list[str]) -> int:
         print("\n".join(completion.complete_bash(os.environ.get("COMP_LINE", ""))))
         return 0
     if verb == "completion":
-        try:
-            print(completion.script(args[0] if args else "bash"), end="")
-        except WorkbenchError as exc:
-            print(f"workbench completion: error: {exc}", file=sys.stderr)
-            return EXIT_USAGE
+        print(completion.script(args[0] if args else "bash"), end="")
         return 0
     flag = "-sc" if "-sc" in argv else "--shell-completion"
     request = argv[argv.index(flag) + 1] if argv.index(flag) + 1 < len(argv) else ""

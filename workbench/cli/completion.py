@@ -38,7 +38,7 @@ def script(shell: str) -> str:
     if shell not in SHELLS:
         from workbench.errors import ConfigError
 
-        raise ConfigError("completion", f"no completion for shell {shell!r}; expected one of: {', '.join(SHELLS)}")
+        raise ConfigError("shell", f"no completion for {shell!r}; expected one of: {', '.join(SHELLS)}")
     return BASH
 
 
