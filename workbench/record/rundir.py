@@ -205,9 +205,10 @@ class RunDir:
         folder name (``2026-01-02_10-11-12``, ``reproduce_quick_<time>``), ``<sweep>/<job>`` for one
         job of a sweep (where the sweep's report puts it), a sweep's folder name for the sweep; so no
         run's report replaces another's."""
-        if not self.is_sweep and RunDir(self.path.parent).is_sweep:
-            return Path(self.path.parent.name) / self.path.name
-        return Path(self.path.name)
+        path = self.path.resolve()  # run=. names its folder too
+        if not self.is_sweep and RunDir(path.parent).is_sweep:
+            return Path(path.parent.name) / path.name
+        return Path(path.name)
 
     def runs(self) -> list["RunDir"]:
         """Every run it names: the jobs of a sweep, or itself."""
