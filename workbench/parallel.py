@@ -13,7 +13,6 @@ is raised (naming its unit) or ``KeyboardInterrupt``.
 from __future__ import annotations
 
 import os
-import pickle
 import signal
 import threading
 import time
@@ -128,11 +127,14 @@ def _exit_with_parent(parent: int) -> None:
 
 
 def _portable(exc: BaseException) -> BaseException:
-    """``exc`` if it survives pickling to the parent, else a UnitFailed with its text."""
+    """``exc`` if it can be rebuilt from its own reduction in the parent (what the executor's
+    transport does with it), else a UnitFailed with its text: an exception whose ``__init__``
+    takes other arguments than its ``args`` would otherwise fail there, without its message."""
     try:
-        pickle.loads(pickle.dumps(exc))
+        rebuild, args = exc.__reduce_ex__(2)[:2]
+        rebuild(*args)
         return exc
-    except Exception:  # noqa: BLE001 - any unpicklable exception
+    except Exception:  # noqa: BLE001 - any exception that cannot be rebuilt
         return UnitFailed(f"{type(exc).__name__}: {exc}")
 
 
@@ -175,6 +177,7 @@ def run_parallel(work: Callable[[Any, StopRequest], Any], items: Sequence, jobs:
     ``done(i, result)`` is called here as each unit ends (e.g. to write a summary); ``label(i)``
     names unit i in errors (default ``"<unit> i"``). A progress bar counts the units that ended."""
     from joblib.externals.loky import ProcessPoolExecutor  # deferred: only parallel runs start workers
+    from joblib.externals.loky.process_executor import BrokenProcessPool
 
     label = label or (lambda i: f"{unit} {i}")
     results: list = [None] * len(items)
@@ -210,8 +213,11 @@ def run_parallel(work: Callable[[Any, StopRequest], Any], items: Sequence, jobs:
                     i = running.pop(future)
                     try:
                         status, value, tb = future.result()
-                    except BaseException as exc:  # noqa: BLE001 - the worker died (killed, out of memory)
+                    except BrokenProcessPool as exc:  # the worker died (killed, out of memory)
                         status, value, tb = "error", UnitFailed(f"{label(i)}: its worker process died: {exc}"), ""
+                    except BaseException as exc:  # noqa: BLE001 - its result could not come back
+                        status, value, tb = "error", UnitFailed(
+                            f"{label(i)}: its result could not be sent back from its worker process: {exc}"), ""
                     if status == "ok":
                         results[i] = value
                         if done is not None:

@@ -53,3 +53,15 @@ class Ticks:
 def ticks(cell, rng, stem, steps: int, fail: bool = False, wait_for: Path | None = None) -> Ticks:
     """A ``Ticks`` teacher factory (cell, rng, stem), its settings given by functools.partial."""
     return Ticks(steps, fail, wait_for)
+
+
+class TwoPartError(Exception):
+    """An exception whose ``__init__`` takes other arguments than its ``args``: it cannot be
+    rebuilt from its reduction, so it cannot come back from a worker as it is."""
+
+    def __init__(self, part: str, why: str):
+        super().__init__(f"{part}: {why}")
+
+
+def fails_oddly(item: int, stop) -> int:
+    raise TwoPartError("gripper", "jammed")

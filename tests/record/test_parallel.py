@@ -12,9 +12,9 @@ import pytest
 
 from tests.conftest import VENV_BIN, make_config
 from tests.helpers import config_lines_differing, payload_hashes, run_demos
-from tests.record.parallel_work import slow_square, ticks
+from tests.record.parallel_work import fails_oddly, slow_square, ticks
 from workbench.errors import ConfigError
-from workbench.parallel import cores, resolve_jobs, run_parallel
+from workbench.parallel import UnitFailed, cores, resolve_jobs, run_parallel
 from workbench.record.reader import Recording
 from workbench.record.recorder import record_run
 
@@ -87,3 +87,9 @@ def test_results_come_in_item_order_and_a_units_own_error_comes_back():
     with pytest.raises(ConfigError, match="^demo.item: three is refused") as info:  # its own type, pickled back
         run_parallel(slow_square, [3, 0, 1, 2], 2, "squares", label=lambda i: f"item {i}")
     assert info.value.key == "demo.item" and info.value.__notes__[0].startswith("in item 0, run by a worker")
+
+
+def test_an_error_that_cannot_come_back_as_it_is_comes_back_with_its_text():
+    with pytest.raises(UnitFailed, match=r"^TwoPartError: gripper: jammed") as info:
+        run_parallel(fails_oddly, [0], 1, "odd", label=lambda i: f"item {i}")
+    assert info.value.__notes__[0].startswith("in item 0, run by a worker")
