@@ -14,11 +14,22 @@ from omegaconf import MISSING
 
 
 @dataclass
+class RestConfig:
+    # a loose part that lies still this long (s) on what it rests on is welded to it, their
+    # contacts left out, until anything else comes within `margin`, a gripper holds it or a
+    # fixture clamps (workbench.cell.rest); 0 = never: every contact stays in the solver
+    after: float = 0.0
+    speed: float = 0.05  # mm/s and deg/s: below both, the part lies still
+    margin: float = 0.2  # mm around the part's bounding box that wakes it
+
+
+@dataclass
 class PhysicsConfig:
     dt: float = 0.001  # s; fixed time step (<= 1 ms for precise contacts)
     solver_iterations: int = 50
     erp: float = 0.2  # contact / friction error reduction
     gravity: float = 9810.0  # mm/s², pointing -z
+    rest: RestConfig = field(default_factory=RestConfig)  # parts at rest (off by default)
 
 
 @dataclass

@@ -25,5 +25,7 @@ cell:
         y: {stiffness: 2.0e5}
         z: {stiffness: 2.0e5, mass: 0.5}
 demos: 14
+physics:  # the released sleeve in its cavity keeps ~85 contact points in the solver, 2-5x a step's cost: welded where it
+  rest: {after: 0.2}  # lies once still for 0.2 s, woken by anything near (README, "Parts at rest")
 record:
   rates: {state: 50.0, wrench: 250.0}

@@ -15,6 +15,7 @@ from workbench.cell.geometry import BodySpec, Shape, create_body
 from workbench.cell.kinematics import Kinematics
 from workbench.cell.manipulator import Manipulator, Tool
 from workbench.cell.parts import build_part
+from workbench.cell.rest import Resting
 from workbench.errors import ConfigError
 
 
@@ -195,6 +196,25 @@ class Cell:
                                      egl) for i, (name, cam) in enumerate(cell.cameras.items())}
         for body in [self.table] + [part.body for part in loose.values()]:
             p.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_DISABLE_SLEEPING, physicsClientId=c)
+        self.resting = self._resting(physics.rest, loose)
+
+    def _resting(self, rest, loose: dict) -> Resting | None:
+        if rest.after < 0 or rest.speed <= 0 or rest.margin < 0:
+            raise ConfigError("physics.rest", f"got after={rest.after}, speed={rest.speed}, margin={rest.margin}: "
+                              "expected after >= 0 s (0 = never), speed > 0 mm/s, margin >= 0 mm")
+        if rest.after == 0:
+            return None
+        resting = Resting(self.client, {n: part.body for n, part in loose.items() if part.spec.mass > 0},
+                          rest.after, rest.speed, rest.margin, self.dt)
+        for fixture in self.fixtures.values():
+            fixture.before_clamp = resting.wake_all
+        return resting
+
+    def _held(self) -> set[str]:
+        held = {m.gripper.grasped for m in self.manipulators.values() if m.gripper is not None and m.gripper.grasped}
+        for f in self.fixtures.values():
+            held.update(f.clamped)
+        return held
 
     def reset_clock(self, settle_steps: int = 10) -> None:
         """Run a few steps so contacts and sensors hold real values, then start the clock at 0.
@@ -283,6 +303,8 @@ class Cell:
         p.stepSimulation(physicsClientId=self.client)
         for m in self.manipulators.values():
             m.after_step()
+        if self.resting is not None:
+            self.resting.step(self._held())
         for d in self.dispensers.values():
             d.step(self.dt)
         self.step_count += 1
@@ -323,8 +345,13 @@ class Cell:
         return state
 
     def contact_force(self, a: str, b: str) -> float:
-        """The summed normal force (mN) of the contacts between parts ``a`` and ``b`` (last step)."""
+        """The summed normal force (mN) of the contacts between parts ``a`` and ``b`` (last step); of
+        a part asleep on the other (``physics.rest``), the force its weld carries."""
         pa, pb = self.parts[a], self.parts[b]
+        if self.resting is not None:
+            for part, on in ((a, pb), (b, pa)):
+                if (on.body, on.link) in self.resting.supports(part):
+                    return self.resting.load(part)
         points = p.getContactPoints(pa.body, pb.body, linkIndexA=pa.link, linkIndexB=pb.link, physicsClientId=self.client)
         return float(sum(c[9] for c in points))
 

@@ -14,6 +14,7 @@ class Fixture:
     def __init__(self, name: str, body: int, link: int, parts: dict[str, int], client: int):
         self.name, self.body, self.link, self.parts, self.client = name, body, link, parts, client
         self.clamped: dict[str, int] = {}  # part -> constraint
+        self.before_clamp = None  # called first: wakes parts at rest (workbench.cell.rest), so they touch again
 
     @property
     def closed(self) -> bool:
@@ -21,6 +22,8 @@ class Fixture:
 
     def clamp(self) -> list[str]:
         """Clamp the touching parts; returns their names."""
+        if self.before_clamp is not None:
+            self.before_clamp()
         for name, part in self.parts.items():
             if name not in self.clamped and p.getContactPoints(self.body, part, linkIndexA=self.link,
                                                                physicsClientId=self.client):

@@ -9,10 +9,11 @@ MAX_FORCE = 1e7  # mN
 
 
 def weld(client: int, body: int, link: int, part: int) -> int:
-    """A fixed constraint holding ``part`` (its base) to ``link`` of ``body``; returns its id."""
-    frame = p.getLinkState(body, link, computeForwardKinematics=1, physicsClientId=client)
+    """A fixed constraint holding ``part`` (its base) to ``link`` of ``body`` (-1: its base); returns its id."""
+    frame = p.getBasePositionAndOrientation(body, physicsClientId=client) if link < 0 else \
+        p.getLinkState(body, link, computeForwardKinematics=1, physicsClientId=client)[4:6]
     part_pos, part_orn = p.getBasePositionAndOrientation(part, physicsClientId=client)
-    inv_pos, inv_orn = p.invertTransform(frame[4], frame[5])
+    inv_pos, inv_orn = p.invertTransform(*frame)
     rel_pos, rel_orn = p.multiplyTransforms(inv_pos, inv_orn, part_pos, part_orn)
     constraint = p.createConstraint(body, link, part, -1, p.JOINT_FIXED, (0, 0, 0),
                                     parentFramePosition=rel_pos, childFramePosition=(0, 0, 0),
