@@ -7,8 +7,8 @@ Why: a part seated in a bore keeps ~80-100 contact points in the solver for as l
 there, 2-5x the cost of a physics step with nothing in contact (a released sleeve in its cavity
 while the needle works, seed 001). At rest those contacts carry its weight and nothing else; the
 weld carries the same load to the same link (the F/T sensor under it reads the same), and the part
-keeps its pose to the solver's tolerance. Bullet's own sleeping does not apply: the part's island
-holds servoed multibody links, which never sleep.
+keeps its pose to the solver's tolerance. Bullet's own sleeping is off in every cell (the part's
+island holds servoed multibody links, which would keep it awake).
 """
 
 from __future__ import annotations
