@@ -25,6 +25,8 @@ from typing import Any, Callable, Sequence
 from tqdm import tqdm
 
 from workbench.errors import ConfigError
+from workbench.jobserver import ENV as JOBSERVER_ENV
+from workbench.jobserver import Slots
 
 STOP, AT_ONCE = signal.SIGUSR1, signal.SIGUSR2  # parent -> worker: stop between steps / at once
 
@@ -106,6 +108,7 @@ def _worker_init() -> None:
         if _unit_running:  # idle in the executor's queue, it would break the pool
             raise KeyboardInterrupt("stopped at once")
 
+    os.environ.pop(JOBSERVER_ENV, None)  # the parent's cores, not the worker's (its descriptors are not inherited)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
     signal.signal(STOP, stop)
@@ -180,6 +183,7 @@ def run_parallel(work: Callable[[Any, StopRequest], Any], items: Sequence, jobs:
     from joblib.externals.loky.process_executor import BrokenProcessPool
 
     label = label or (lambda i: f"{unit} {i}")
+    slots = Slots.from_env()  # started by `workbench reproduce`: units beyond the first need a free core
     results: list = [None] * len(items)
     failures: list[tuple[int, BaseException, str]] = []
     interrupted = False
@@ -201,6 +205,8 @@ def run_parallel(work: Callable[[Any, StopRequest], Any], items: Sequence, jobs:
         try:
             while True:
                 while pending and len(running) < jobs and stop.signal is None and not failures:
+                    if slots is not None and len(running) > slots.held and not slots.take():
+                        break  # no core free: the units running go on, the next waits
                     i, item = pending.popleft()
                     running[pool.submit(_run_unit, work, item)] = i
                 if not running:
@@ -211,6 +217,8 @@ def run_parallel(work: Callable[[Any, StopRequest], Any], items: Sequence, jobs:
                 finished, _ = wait(running, timeout=1.0, return_when=FIRST_COMPLETED)
                 for future in finished:
                     i = running.pop(future)
+                    if slots is not None and slots.held > max(0, len(running) - 1):
+                        slots.give()  # its core back to the study
                     try:
                         status, value, tb = future.result()
                     except BrokenProcessPool as exc:  # the worker died (killed, out of memory)
@@ -234,6 +242,8 @@ def run_parallel(work: Callable[[Any, StopRequest], Any], items: Sequence, jobs:
             raise
         finally:
             progress.close()
+            if slots is not None:
+                slots.give_all()
     if failures:
         failures.sort(key=lambda f: f[0])
         i, exc, tb = failures[0]

@@ -65,3 +65,10 @@ class TwoPartError(Exception):
 
 def fails_oddly(item: int, stop) -> int:
     raise TwoPartError("gripper", "jammed")
+
+
+def span(item: int, stop) -> tuple[float, float]:
+    """When this unit ran (wall clock, s): 0.6 s of waiting."""
+    start = time.time()
+    time.sleep(0.6)
+    return start, time.time()

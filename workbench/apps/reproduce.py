@@ -23,6 +23,7 @@ import hydra
 from workbench.apps import CONF_DIR
 from workbench.errors import ConfigError
 from workbench.experiment import Protocol, experiments, register_configs
+from workbench.jobserver import JobServer
 from workbench.parallel import cores, resolve_jobs
 
 register_configs()
@@ -53,7 +54,8 @@ PARALLEL_STAGES = ("record", "evaluate")  # the stages whose units (demos, evalu
 
 def plan(protocols: list[Protocol], size: str, out_dir: Path, reports_dir: Path, stamp: str,
          stage_jobs: int = 0) -> list[Chain]:
-    """Each preset's stages; ``stage_jobs`` > 0: the ``jobs=`` of its record and evaluate stages."""
+    """Each preset's stages; ``stage_jobs`` > 0: the ``jobs=`` of its record and evaluate stages (at
+    most: beyond their first unit, they run as many as the jobserver has cores free)."""
     chains = []
     for protocol in protocols:
         run_dir = out_dir / protocol.preset / f"reproduce_{size}_{stamp}"
@@ -72,12 +74,13 @@ def launcher() -> list[str]:
     return [str(script)] if script.exists() else [sys.executable, "-m", "workbench.cli"]
 
 
-def run_chain(chain: Chain, workbench: list[str], lock: threading.Lock) -> None:
+def run_chain(chain: Chain, workbench: list[str], lock: threading.Lock, server: JobServer) -> None:
     chain.run_dir.mkdir(parents=True, exist_ok=True)
     for i, stage in enumerate(chain.stages):
         t0 = time.perf_counter()
         with open(stage.log, "w") as log:
-            code = subprocess.call([*workbench, *stage.args], stdout=log, stderr=subprocess.STDOUT)
+            code = subprocess.call([*workbench, *stage.args], stdout=log, stderr=subprocess.STDOUT,
+                                   env=server.env(), pass_fds=server.fds)
         stage.seconds = time.perf_counter() - t0
         stage.status = "ok" if code == 0 else f"failed ({code})"
         with lock:
@@ -112,19 +115,31 @@ def main(cfg) -> None:
         raise ConfigError("size", f"got {cfg.size!r}, expected one of: {', '.join(SIZES)}")
     protocols = select(list(cfg.presets))
     jobs = resolve_jobs(cfg.jobs, len(protocols))
-    # the cores shared among the presets that run at once: each stage's demos and runs take its share
-    stage_jobs = max(1, cores() // jobs)
+    # the cores shared by the stages that run at once (workbench.jobserver): each has one, the rest
+    # are free in the pipe, and a preset that ends frees its own; a stage runs at most them all
+    n_cores = cores()
     chains = plan(protocols, cfg.size, Path(cfg.out_dir), Path(cfg.reports_dir),
-                  datetime.now().strftime("%Y-%m-%d_%H-%M-%S"), stage_jobs)
-    print(f"reproduce, size {cfg.size}: {len(chains)} presets, {jobs} at once, "
-          f"{stage_jobs} process{'es' if stage_jobs > 1 else ''} each for their demos and evaluation runs")
+                  datetime.now().strftime("%Y-%m-%d_%H-%M-%S"), n_cores)
+    print(f"reproduce, size {cfg.size}: {len(chains)} presets, {jobs} at once, sharing {n_cores} "
+          f"core{'s' if n_cores > 1 else ''} for their demos and evaluation runs")
     for chain in chains:
         for stage in chain.stages:
             print(f"  workbench {' '.join(stage.args)}")
     lock, t0 = threading.Lock(), time.perf_counter()
-    with ThreadPoolExecutor(max_workers=jobs) as pool:  # the costliest first: the last to end ends sooner
+    unstarted = [len(chains)]
+
+    def lane(chain: Chain, server: JobServer) -> None:
+        with lock:
+            unstarted[0] -= 1
+        run_chain(chain, launcher(), lock, server)
+        with lock:
+            if unstarted[0] == 0:  # this lane has nothing left to run: its core to the others
+                server.give()
+
+    with JobServer(free=max(0, n_cores - jobs)) as server, \
+            ThreadPoolExecutor(max_workers=jobs) as pool:  # the costliest first: the last to end ends sooner
         by_cost = sorted(chains, key=lambda c: -c.protocol.cost)
-        for future in [pool.submit(run_chain, chain, launcher(), lock) for chain in by_cost]:
+        for future in [pool.submit(lane, chain, server) for chain in by_cost]:
             future.result()
     wall = time.perf_counter() - t0
     print(f"\n{table(chains, wall)}\n")
