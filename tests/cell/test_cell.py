@@ -4,6 +4,7 @@ precision cell's modules."""
 
 import math
 
+import cv2
 import numpy as np
 import pybullet as p
 import pytest
@@ -390,6 +391,27 @@ def test_depth_of_field_blurs_out_of_focus(precision_cell):
     focus.move(f=0.0)
     precision_cell.settle(1.5)
     assert _sharpness(blurred) < 0.5 * _sharpness(sharp)
+
+
+def test_defocus_blurs_only_each_levels_box_as_a_whole_image_blur_would(precision_cell):
+    side = precision_cell.cameras["side"]
+    cfg, rng = side.cfg, np.random.default_rng(3)
+    img = rng.integers(0, 256, (side.height, side.width, 3), dtype=np.uint8)
+    distance = np.full((side.height, side.width), cfg.focus_distance)  # in focus, but for three patches
+    distance[10:60, 200:300] += 1.0  # 1.6 px of sigma: level 2 px
+    distance[150:240, 0:40] -= 3.0  # at the image's edges: level 4 px
+    distance[100:120, 100:110] += 4.5  # level 8 px, its reach beyond the patch
+    depth = (cfg.far - cfg.far * cfg.near / distance) / (cfg.far - cfg.near)  # the depth buffer of those distances
+    sigma = cfg.blur_per_mm * np.maximum(0.0, np.abs(distance - cfg.focus_distance) - cfg.depth_of_field / 2)
+    levels = np.asarray(side.BLUR_LEVELS)
+    nearest = np.abs(sigma[..., None] - levels).argmin(axis=-1)
+    expected = img.copy()
+    for i in np.unique(nearest):
+        if levels[i] > 0:
+            whole = cv2.GaussianBlur(img, (0, 0), float(levels[i]))
+            expected[nearest == i] = whole[nearest == i]
+    assert set(levels[np.unique(nearest)]) == {0.0, 2.0, 4.0, 8.0}
+    assert np.array_equal(side._defocus(img, depth.astype(np.float32)), expected)
 
 
 def test_bad_precision_config(config):

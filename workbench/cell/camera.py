@@ -133,12 +133,21 @@ class Camera:
         distance = far * near / (far - (far - near) * depth_buffer)  # along the optical axis, mm
         sigma = cfg.blur_per_mm * np.maximum(0.0, np.abs(distance - cfg.focus_distance) - cfg.depth_of_field / 2)
         levels = np.asarray(self.BLUR_LEVELS)
-        nearest = np.abs(sigma[..., None] - levels).argmin(axis=-1)
+        nearest = np.digitize(sigma, (levels[1:] + levels[:-1]) / 2, right=True)  # the nearest level (ties: the lower)
         out = img.copy()
         for i in np.unique(nearest):
             if levels[i] > 0:
-                blurred = cv2.GaussianBlur(img, (0, 0), float(levels[i]))
-                out[nearest == i] = blurred[nearest == i]
+                mask = nearest == i
+                rows, cols = np.flatnonzero(mask.any(axis=1)), np.flatnonzero(mask.any(axis=0))
+                # blur only the box of this level's pixels, widened by the kernel's reach: inside
+                # the image that box sees the same pixels as a whole-image blur, at its edges the
+                # same reflected border, so the result is the same
+                reach = int(np.ceil(4 * levels[i])) + 1
+                r0, r1 = max(0, rows[0] - reach), min(img.shape[0], rows[-1] + 1 + reach)
+                c0, c1 = max(0, cols[0] - reach), min(img.shape[1], cols[-1] + 1 + reach)
+                blurred = cv2.GaussianBlur(img[r0:r1, c0:c1], (0, 0), float(levels[i]))
+                box = mask[r0:r1, c0:c1]
+                out[r0:r1, c0:c1][box] = blurred[box]
         return out
 
 
