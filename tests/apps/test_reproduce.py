@@ -11,6 +11,7 @@ import pytest
 from workbench.apps.reproduce import Chain, launcher, plan, run_chain, select, table
 from workbench.errors import ConfigError
 from workbench.experiment import Protocol
+from workbench.jobserver import JobServer
 
 
 def test_commands_at_each_size():
@@ -43,7 +44,8 @@ def test_a_failed_stage_skips_the_rest_of_its_chain(tmp_path):
     (chain,) = plan([Protocol("pick_insert", stages=("record", "report"), quick={"record": ("demos=-1",)})],
                     "quick", tmp_path / "rec", tmp_path / "reports", "now")
     assert isinstance(chain, Chain) and chain.run_dir == tmp_path / "rec" / "pick_insert" / "reproduce_quick_now"
-    run_chain(chain, launcher(), threading.Lock())
+    with JobServer() as server:
+        run_chain(chain, launcher(), threading.Lock(), server)
     record, report = chain.stages
     assert record.status.startswith("failed") and report.status == "skipped"
     assert "demos" in record.log.read_text()  # the record's own error, in its log
