@@ -71,3 +71,12 @@ def test_the_welded_parts_are_rigid_unless_the_cell_says_otherwise():
     cell.parts.basal.inertia_scale = 3.0
     reshape_cell(cell, CFG.amp.parts["gear"])
     assert cell.parts.basal.inertia_scale == 3.0 and cell.parts.target.kind == "hole"  # the gear-piece is a ring
+
+
+def test_a_script_on_a_cell_without_the_amp_parts_is_refused_naming_the_cell():
+    from workbench.errors import ConfigError
+    from workbench.experiments.amp_hmm.demo import AmpDemo
+
+    cfg = make_config("demo=amp", "cell=gantry", "demo.script=examples/modular_peg.amp")
+    with pytest.raises(ConfigError, match=r"^cell: got cell 'gantry' without the parts target and basal: .*cell=modular"):
+        AmpDemo.cell_config(cfg, 0)

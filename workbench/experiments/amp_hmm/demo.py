@@ -47,6 +47,11 @@ class AmpDemo:
     @classmethod
     def cell_config(cls, cfg, demo: int):
         cell = copy.deepcopy(OmegaConf.to_object(cfg.cell) if OmegaConf.is_config(cfg.cell) else cfg.cell)
+        missing = [name for name in ("target", "basal") if cell.parts.get(name) is None]
+        if missing:
+            raise ConfigError("cell", f"got cell {cell.name!r} without the part{'s' if len(missing) > 1 else ''} "
+                              f"{' and '.join(missing)}: AMP scripts run on a cell with a target part and a "
+                              "basal part on its MAM, e.g. cell=modular")
         name = cls.part_name(cfg, demo)
         if name:
             reshape_cell(cell, cfg.amp.parts[name])
