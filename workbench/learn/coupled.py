@@ -58,7 +58,7 @@ from sklearn.base import BaseEstimator
 from sklearn.mixture import GaussianMixture
 
 from workbench.learn import gaussian
-from workbench.learn._checks import check_float, check_int, check_random_state
+from workbench.learn._checks import check_arrays, check_float, check_int, check_random_state
 from workbench.learn.persist import JsonModel
 
 _IN = np.array([0])  # the estimator conditions on column 0, phi
@@ -267,28 +267,7 @@ class CoupledGMR(JsonModel, BaseEstimator):
     # ------------------------------------------------------------------ input checking
     @staticmethod
     def _as_list(name, arrays):
-        if isinstance(arrays, np.ndarray) and arrays.ndim in (1, 2):
-            arrays = [arrays]  # one demonstration
-        if arrays is None or isinstance(arrays, (str, bytes)):
-            raise ValueError(f"{name}: expected a list of (T_n, d) arrays, got "
-                             f"{type(arrays).__name__}")
-        try:
-            out = [np.asarray(a, float) for a in arrays]
-        except (TypeError, ValueError) as exc:
-            raise ValueError(f"{name}: expected a list of (T_n, d) float arrays ({exc})") from exc
-        if not out:
-            raise ValueError(f"{name}: expected a non-empty list of (T_n, d) arrays")
-        for n, a in enumerate(out):
-            if a.ndim == 1:
-                out[n] = a = a.reshape(-1, 1)  # a (T_n,) array is a scalar signal
-            if a.ndim != 2 or a.shape[0] < 1 or a.shape[1] < 1:
-                raise ValueError(f"{name}[{n}]: expected a (T_n, d) array, got shape {a.shape}")
-            if not np.all(np.isfinite(a)):
-                raise ValueError(f"{name}[{n}]: contains non-finite values")
-            if a.shape[1] != out[0].shape[1]:
-                raise ValueError(f"{name}[{n}]: dimension {a.shape[1]} differs from {name}[0]'s "
-                                 f"{out[0].shape[1]}")
-        return out
+        return check_arrays(name, arrays, column_vectors=True, same_width=True)
 
     def _check_params(self):
         check_int("n_components", self.n_components)

@@ -17,28 +17,13 @@ import time
 
 import numpy as np
 
-from workbench.learn._checks import check_int
+from workbench.learn._checks import check_arrays, check_int
 from workbench.learn.gaussian import cholesky, log_gaussian, log_normalize, log_priors
 
 
 def as_arrays(name: str, arrays) -> list[np.ndarray] | None:
-    """A list of finite (T, d) float arrays (one ndarray of shape (T, d) is a list of one)."""
-    if arrays is None:
-        return None
-    if isinstance(arrays, np.ndarray) and arrays.ndim == 2:
-        arrays = [arrays]
-    try:
-        out = [np.asarray(a, float) for a in arrays]
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name}: expected a list of (T, d) float arrays ({exc})") from exc
-    if not out:
-        raise ValueError(f"{name}: expected a non-empty list of (T, d) arrays")
-    for i, a in enumerate(out):
-        if a.ndim != 2 or a.shape[0] < 1 or a.shape[1] < 1:
-            raise ValueError(f"{name}[{i}]: expected a (T, d) array, got shape {a.shape}")
-        if not np.all(np.isfinite(a)):
-            raise ValueError(f"{name}[{i}]: contains non-finite values")
-    return out
+    """A list of finite (T, d) float arrays (one ndarray of shape (T, d) is a list of one); None stays None."""
+    return None if arrays is None else check_arrays(name, arrays)
 
 
 def demonstrations(trajectories, velocities=None, dt=None, target=None):
