@@ -159,6 +159,7 @@ class RecordConfig:
     rates: RatesConfig = field(default_factory=RatesConfig)
     mcap: bool = True
     rerun: bool = True
+    rerun_compact: bool = True  # compact each .rrd when it is closed (`rerun rrd optimize`, ~0.1 s a demo)
     chunk_size: int = 1024 * 1024  # bytes per zstd chunk in the MCAP file
     queue_size: int = 256  # samples buffered for the writer thread
 

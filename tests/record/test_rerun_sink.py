@@ -27,10 +27,10 @@ def _as_sets(views):
     return {(t, n, o, frozenset(c) if isinstance(c, list) else c) for t, n, o, c in views}
 
 
-# the default blueprint as it was when the Rerun sink named the topics itself
+# the default blueprint as it was when the Rerun sink named the topics itself (and /command since)
 _SCENE = ("Spatial3DView", "cell", "/", frozenset(
-    ["+ /**"] + [f"- {p}" for p in ("/wrench/**", "/joint_states/**", "/io/**", "/events/**", "/log/**", "/amp/**",
-                                     "/demo/**", "/teleop/**")]))
+    ["+ /**"] + [f"- {p}" for p in ("/wrench/**", "/joint_states/**", "/command/**", "/io/**", "/events/**", "/log/**",
+                                     "/amp/**", "/demo/**", "/teleop/**")]))
 
 
 _EVENTS = ("TextLogView", "events", "/", frozenset(["/events", "/log", "/amp/instruction", "/demo/attention",

@@ -307,6 +307,15 @@ class Cell:
     def joint_states(self) -> list[tuple[str, float, float, float]]:
         return [js for m in self.manipulators.values() for js in m.joint_states()]
 
+    def commands(self) -> dict:
+        """The /command payload: every axis's and gripper's commanded setpoints (``Manipulator.commands``)."""
+        out: dict = {"axes": [], "grippers": []}
+        for m in self.manipulators.values():
+            axes, gripper = m.commands()
+            out["axes"] += axes
+            out["grippers"] += [gripper] if gripper is not None else []
+        return out
+
     def io(self) -> dict:
         state: dict = {}
         for m in self.manipulators.values():

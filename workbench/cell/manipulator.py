@@ -231,6 +231,19 @@ class Manipulator:
             out.append((name, pos * lin, qd[i] * lin, forces[i] * eff))
         return out
 
+    def commands(self) -> tuple[list[dict], dict | None]:
+        """What is commanded now, in SI (m or rad, m/s or rad/s): per axis the setpoint (``target``),
+        the speed it moves at (``speed``) and the servo's reference on its way there (``reference``,
+        ``reference_velocity``); the gripper's command ``closed`` (None without a gripper)."""
+        axes = []
+        for a, s in zip(self.axis_names, self.servos):
+            si = 1.0 if s.revolute else 1e-3
+            axes.append({"name": f"{self.name}/{a}", "target": s.target * si, "speed": s.speed * si,
+                         "reference": s.ref * si, "reference_velocity": s.ref_vel * si})
+        gripper = None if self.gripper is None else {"name": self.gripper.cfg.name, "manipulator": self.name,
+                                                     "closed": self.gripper.closed}
+        return axes, gripper
+
     def link_poses(self) -> list[tuple[str, tuple, tuple]]:
         states = p.getLinkStates(self.body, list(range(len(self.links))), computeForwardKinematics=1,
                                  physicsClientId=self.client)

@@ -79,6 +79,7 @@ class Sampler:
         if step % self.state_every == 0:
             self.emit("/tf", [(f, tuple(v * M_PER_UNIT for v in pos), tuple(q)) for f, pos, q in cell.frames()])
             self.emit("/joint_states", cell.joint_states())
+            self.emit("/command", cell.commands())  # the setpoints in force during this step
             self.emit("/io", cell.io())
         if step % self.wrench_every == 0:
             for s in cell.sensors():
@@ -137,7 +138,8 @@ def record_demo(cfg, demo: int, stem: Path, writer: Writer, teacher, progress=No
         if cfg.record.rerun:
             specs.append(dict(type="rerun", path=str(stem.with_suffix(".rrd")),
                               recording_id=f"{cfg.name}-seed{seed}-demo{demo}", cameras=list(cell.cameras),
-                              sensors=[s.name for s in cell.sensors()], live=live))
+                              sensors=[s.name for s in cell.sensors()], live=live,
+                              compact=bool(cfg.record.rerun_compact)))
         writer.open(specs)
         outcome, result = "success", {}
         try:

@@ -6,11 +6,18 @@ topics), and each ``plot`` a topic's kind declares, once the recording has that 
 
 A kind writes to a :class:`RerunLog`: scalars and transforms (the streams sampled every few
 steps) are gathered into columns and sent with ``send_columns``, one chunk per entity and flush,
-instead of one ``log`` call (and one chunk) per sample; everything else is logged as a row."""
+instead of one ``log`` call (and one chunk) per sample; everything else is logged as a row.
+
+Closing the sink compacts the file with Rerun's own optimisation (``compact``: `rerun rrd optimize`
+of the wheel's CLI), written beside it and renamed over it, so the file is always a valid one."""
 
 from __future__ import annotations
 
+import os
+import subprocess
 import time
+import warnings
+from pathlib import Path
 from typing import Iterable
 
 import numpy as np
@@ -151,12 +158,43 @@ class RerunLog:
         self._rows, self._flushed = 0, time.monotonic()
 
 
+def rerun_cli() -> str:
+    """The `rerun` binary the rerun-sdk wheel ships (``rerun_cli/rerun``; the venv's ``bin/rerun``
+    starts Python to run it)."""
+    import rerun_cli
+
+    return str(Path(rerun_cli.__file__).with_name("rerun"))
+
+
+def compact(path, timeout: float = 600.0) -> None:
+    """Compact an .rrd in place with Rerun's own optimisation: `rerun rrd optimize` (its default
+    ``object-store`` profile; the ``RERUN_CHUNK_MAX_*`` variables apply) writes ``PATH.part``, which
+    is synced and renamed over ``PATH``. A compaction that fails or is cut short leaves ``PATH`` as
+    it was (uncompacted, valid); the error is raised as a RuntimeError naming the file."""
+    path = Path(path)
+    part = path.with_name(path.name + ".part")
+    try:
+        done = subprocess.run([rerun_cli(), "rrd", "optimize", str(path), "-o", str(part)],
+                              capture_output=True, text=True, timeout=timeout)
+        if done.returncode != 0 or not part.is_file():
+            tail = " ".join(done.stderr.strip().splitlines()[-2:])
+            raise RuntimeError(f"{path}: `rerun rrd optimize` exited {done.returncode}: {tail}")
+        with open(part, "rb") as f:
+            os.fsync(f.fileno())
+        os.replace(part, path)
+    finally:
+        part.unlink(missing_ok=True)
+
+
 class RerunSink:
     FLUSH_S, LIVE_FLUSH_S = 1.0, 0.1  # wall seconds a column waits at most (to the file / a live viewer)
 
-    def __init__(self, path, recording_id: str, cameras: list[str], sensors: list[str], live: str = ""):
-        """``live``: a Rerun gRPC URL (a viewer, or `workbench teleop`'s server) that gets the stream too."""
+    def __init__(self, path, recording_id: str, cameras: list[str], sensors: list[str], live: str = "",
+                 compact: bool = True):
+        """``live``: a Rerun gRPC URL (a viewer, or `workbench teleop`'s server) that gets the stream too;
+        ``compact``: compact the file when it is closed (``compact``)."""
         self.path = str(path)
+        self.compact = compact
         self.rec = rr.RecordingStream("assembly-workbench", recording_id=recording_id)
         self.cameras, self.sensors = list(cameras), list(sensors)
         sinks = [rr.FileSink(self.path)] + ([rr.GrpcSink(live)] if live else [])
@@ -184,3 +222,8 @@ class RerunSink:
             self.log.flush()
             self.rec.flush()
             self.rec.disconnect()
+            if self.compact:
+                try:
+                    compact(self.path)
+                except (OSError, RuntimeError, subprocess.SubprocessError) as exc:  # the file stays as written
+                    warnings.warn(f"{exc}; the .rrd is kept uncompacted", RuntimeWarning, stacklevel=2)

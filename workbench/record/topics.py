@@ -225,6 +225,47 @@ class JsonKind(Kind):
         self.schema_name, self.json_schema = schema_name, json_schema
 
 
+class CommandKind(JsonKind):
+    """payload: {axes: [{name, target, speed, reference, reference_velocity}], grippers: [{name,
+    manipulator, closed}]}: what the cell is commanded (a policy's output), m or rad, m/s or rad/s."""
+
+    AXIS = {"target": "commanded setpoint of the axis (m or rad)",
+            "speed": "speed the axis is commanded to move at (m/s or rad/s)",
+            "reference": "the servo's reference on its way to the target, the position it tracks (m or rad)",
+            "reference_velocity": "velocity of that reference (m/s or rad/s)"}
+    QUANTITIES = tuple(AXIS)
+
+    def __init__(self):
+        axis = obj({"name": field("string", "the axis, as on /joint_states (e.g. gantry/x)"),
+                    **{k: field("number", d) for k, d in self.AXIS.items()}},
+                   "one axis's command", required=("name", *self.AXIS))
+        gripper = obj({"name": field("string", "the gripper, as on /io (e.g. gripper)"),
+                       "manipulator": field("string", "the manipulator it is on"),
+                       "closed": field("boolean", "commanded closed (false: open)")},
+                      "one gripper's command", required=("name", "manipulator", "closed"))
+        props = {"axes": {"type": "array", "items": axis, "description": "every servoed axis"},
+                 "grippers": {"type": "array", "items": gripper, "description": "every gripper"}}
+        super().__init__("workbench.Command", obj(props, "the cell's commanded setpoints at this step",
+                                                  required=("axes", "grippers")))
+
+    def rows(self, payload):
+        out = {f"{a['name']}.{q}": float(a[q]) for a in payload["axes"] for q in self.QUANTITIES}
+        out |= {f"{g['name']}.closed": float(g["closed"]) for g in payload["grippers"]}
+        return out
+
+    def to_rerun(self, rec, topic, payload, first):
+        # one plot per quantity, one series per axis; the grippers' commands as 0/1
+        parts = [(q, [a["name"] for a in payload["axes"]], [a[q] for a in payload["axes"]]) for q in self.QUANTITIES]
+        if payload["grippers"]:
+            parts.append(("closed", [g["name"] for g in payload["grippers"]],
+                          [float(g["closed"]) for g in payload["grippers"]]))
+        for part, names, values in parts:
+            path = f"{entity(topic)}/{part}"
+            if first:
+                rec.log(path, rr.SeriesLines(names=names), static=True)
+            rec.scalars(path, values)
+
+
 class WrenchKind(JsonKind):
     """payload: {fx, fy, fz (N), tx, ty, tz (N·m), frame}."""
 
@@ -503,6 +544,10 @@ TOPICS: tuple[TopicSpec, ...] = (
               "pose of the table, every part, manipulator link and camera in `world` (the root)"),
     TopicSpec("/joint_states", JointStatesKind(), "record.rates.state (100 Hz)",
               "m or rad, m/s or rad/s, N or N·m", "every axis and gripper finger: position, velocity, effort"),
+    TopicSpec("/command", CommandKind(), "record.rates.state (100 Hz), with /joint_states",
+              "m or rad, m/s or rad/s, bool",
+              "every axis and gripper's commanded setpoints (a policy's output): per axis target, speed and the "
+              "servo's reference; per gripper closed. At step k: the command in force during physics step k"),
     TopicSpec("/io", IOKind(), "record.rates.state (100 Hz)",
               "bool, m, light intensity", "gripper closed/width/holding, light levels"),
     TopicSpec("/wrench/{sensor}", WrenchKind(), "record.rates.wrench (500 Hz)", "N, N·m",
