@@ -53,6 +53,7 @@ bench: $(BENCH_STAMP)
 	$(BIN)/python bench/pipeline.py
 	$(BIN)/python bench/seds_lasa.py --no-baseline
 	$(BIN)/python bench/parallel.py
+	$(BIN)/python bench/rrd_compaction.py
 
 clean:
 	rm -rf recordings/*/ reports/*/ outputs multirun

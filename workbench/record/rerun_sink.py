@@ -183,7 +183,8 @@ def compact(path, timeout: float = 600.0) -> None:
             os.fsync(f.fileno())
         os.replace(part, path)
     finally:
-        part.unlink(missing_ok=True)
+        if part.is_file():
+            part.unlink()
 
 
 class RerunSink:
