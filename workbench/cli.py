@@ -37,6 +37,7 @@ VERBS = {
     "evaluate": ("workbench.apps.evaluate", "run", "evaluate a run as its experiment defines it (BLEU, Table I, ...): <run>/evaluation.json"),
     "view": ("workbench.apps.view", "file", "open a .rrd (or .mcap) in the Rerun viewer"),
     "recover": ("workbench.apps.recover", "file", "rebuild a valid .mcap/.rrd from a killed recording"),
+    "export": ("workbench.apps.export", "run", "write a run's demonstrations as Parquet frames + images: <run>/export/"),
     "teleop": ("workbench.apps.teleop", "teleop.replay",
                "demonstrate at the keyboard console (cell=precision|modular), live in Rerun; or replay keys"),
     "reproduce": ("workbench.apps.reproduce", None,
@@ -46,9 +47,9 @@ VERBS = {
 }
 
 
-NAMED_BY_EXPERIMENT = ("learn", "evaluate", "report")
+NAMED_BY_EXPERIMENT = ("learn", "evaluate", "report", "export")
 CONFIG_NAMES = {"record": "config", "learn": "stage", "evaluate": "stage", "report": "report", "view": "file",
-                "recover": "file", "reproduce": "reproduce", "teleop": "teleop"}  # each app's primary config
+                "recover": "file", "reproduce": "reproduce", "teleop": "teleop", "export": "export"}  # each app's primary config
 EXIT_USAGE = 2
 
 

@@ -254,6 +254,18 @@ class ReportConfig:
 
 
 @dataclass
+class ExportConfig:
+    """`workbench export RUN`: a run's (or a sweep's) demonstrations as columnar files
+    (``workbench.record.export``: frames.parquet, outcomes.parquet, images/, info.json)."""
+
+    run: str = ""  # a run or sweep directory (or one of its .mcap); empty = newest run of `name`
+    name: str = "pick_insert"
+    recordings_dir: str = "recordings"
+    format: str = "parquet"  # the only format so far
+    out_dir: str = ""  # where the files go; empty = <run>/export/
+
+
+@dataclass
 class ReproduceConfig:
     """`workbench reproduce`: every experiment's protocols end to end (``Experiment.protocols``)."""
 

@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING, Any, Callable, ClassVar, Iterable, Mapping, Se
 
 from omegaconf import OmegaConf
 
-from workbench.config import Config, DemoConfig, FileConfig, ReportConfig, ReproduceConfig, StageConfig, schema
+from workbench.config import Config, DemoConfig, ExportConfig, FileConfig, ReportConfig, ReproduceConfig, StageConfig, schema
 from workbench.errors import ConfigError
 from workbench.record.rundir import RunDir
 
@@ -277,6 +277,7 @@ def register_configs() -> None:
     cs.store(group="cell", name="schema", node=node_types["cell"])
     cs.store(group="demo", name="schema", node=node_types["demo"])
     cs.store(name="report_schema", node=ReportConfig)
+    cs.store(name="export_schema", node=ExportConfig)
     cs.store(name="stage_schema", node=stage_schema())
     cs.store(name="file_schema", node=FileConfig)
     cs.store(name="reproduce_schema", node=ReproduceConfig)

@@ -38,8 +38,8 @@ def _check_interrupted(mcap) -> None:
     """The demonstration ends with demo_end interrupted, every step up to it is in the MCAP and in
     the .rrd, and both pass their readers' checks."""
     with Recording.open(mcap) as rec:
-        events = rec.events()
-        assert events[-1]["event"] == "demo_end" and events[-1]["outcome"] == "interrupted"
+        end = rec.events().iloc[-1]
+        assert end["event"] == "demo_end" and end["outcome"] == "interrupted"
         wrench = rec.table("/wrench/wrist")
         last = int(wrench.step.iloc[-1])
         assert list(wrench.step) == list(range(0, last + 1, 2))  # no step missing up to the end

@@ -157,7 +157,7 @@ def test_console_in_a_real_terminal_keeps_the_demonstration_when_stopped(tmp_pat
         # the quit as the operator gave it: ctrl+c is q; SIGTERM ends the input (no key)
         assert [k for k, _ in keys] == ["n", "5", "6", "down", "down", "left", "q" if stop == "ctrl+c" else ""]
         assert keys[-1][1] == "quit"
-        assert rec.events()[-1] == {**rec.events()[-1], "event": "demo_end", "outcome": "interrupted"}
+        assert rec.event_list()[-1] == {**rec.event_list()[-1], "event": "demo_end", "outcome": "interrupted"}
         assert len(list(rec.messages("/demo/state"))) == 2  # t = 0 and after the jog
     check = subprocess.run([str(VENV_BIN / "rerun"), "mcap", "check", str(mcap)], capture_output=True, text=True)
     assert check.returncode == 0, check.stdout

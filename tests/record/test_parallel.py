@@ -64,7 +64,7 @@ def test_an_error_in_one_demo_names_it_and_keeps_the_others_files(tmp_path):
     for demo, outcome, steps in ((0, "error", 20), (1, "success", run["demos"][0]["steps"])):
         mcap = tmp_path / f"demo_{demo:03d}.mcap"
         with Recording.open(mcap) as rec:
-            end = rec.events()[-1]
+            end = rec.events().iloc[-1]
             assert (end["event"], end["outcome"]) == ("demo_end", outcome)
             assert int(rec.table("/joint_states").step.iloc[-1]) == steps // 10 * 10  # state at 100 Hz
         check = subprocess.run([str(VENV_BIN / "rerun"), "mcap", "check", str(mcap)], capture_output=True, text=True)

@@ -89,7 +89,7 @@ def test_reader_and_recover_fall_back_for_a_json_topic_in_no_table(tmp_path):
         assert [m.payload for m in rec.messages("/other/thing")] == payloads
         table = rec.table("/other/thing")
         assert list(table.columns) == ["step", "value", "nested.n"] and list(table["value"]) == [0, 1, 2, 3]
-        assert rec.events()[0]["event"] == "demo_start"
+        assert rec.events()["event"].iloc[0] == "demo_start"
     out = recover(tmp_path / "demo_000.mcap")
     assert out.messages == 5 and out.rrd.exists()
     with Recording.open(out.mcap) as rec:

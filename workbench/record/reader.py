@@ -80,6 +80,20 @@ class Recording:
     def close(self) -> None:
         self._file.close()
 
+    def __repr__(self) -> str:
+        """File, experiment, demo, seed, duration, then each topic with its message count."""
+        if self._file.closed:
+            return f"<Recording {self.path}, closed>"
+        try:
+            m = self.manifest
+            what = f"{m.get('experiment', '?')} demo {m.get('demo', '?')} (seed {m.get('seed', '?')})"
+        except RecordingError:
+            what = "no manifest"
+        width = max((len(t) for t in self.topics), default=0)
+        lines = [f"<Recording {self.path}: {what}, {self.duration:.2f} s, {len(self.topics)} topics"]
+        lines += [f"  {t:{width}s} {info.count:7d}  {info.schema}" for t, info in self.topics.items()]
+        return "\n".join(lines) + ">"
+
     def __enter__(self):
         return self
 
@@ -160,8 +174,17 @@ class Recording:
             index.append(m.time)
         return pd.DataFrame(rows, index=pd.Index(index, name="sim_time"))
 
-    def events(self) -> list[dict]:
+    def event_list(self) -> list[dict]:
+        """The /events messages as dicts: ``time`` (s of sim time) and the event's fields."""
         return [{"time": m.time, **m.payload} for m in self.messages("/events")]
+
+    def events(self) -> pd.DataFrame:
+        """The /events messages, one row each, indexed by sim time (s): ``step``, ``event``, ``demo``
+        and every other field an event has (NaN where it has none); ``event_list()`` gives dicts."""
+        messages = list(self.messages("/events"))
+        df = pd.DataFrame([{"step": m.step, "event": None, "demo": None, **m.payload} for m in messages],
+                          index=pd.Index([m.time for m in messages], name="sim_time"))
+        return df if messages else df.reindex(columns=["step", "event", "demo"])
 
     def frames(self, camera: str) -> Iterator[tuple[float, bytes]]:
         """(sim time, encoded JPEG/PNG bytes) for every frame of a camera, not decoded."""

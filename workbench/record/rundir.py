@@ -124,7 +124,7 @@ class RunDir:
             with Recording.open(recording) as rec:
                 return RunDir.demo_index(rec)
         if "/events" in recording.topics:
-            for event in recording.events():
+            for event in recording.event_list():
                 if event.get("event") == "demo_start" and "demo" in event:
                     return int(event["demo"])
         match = DEMO_FILE.fullmatch(recording.path.stem)

@@ -29,7 +29,7 @@ class Demo:
 
     @cached_property
     def events(self) -> list[dict]:
-        return self.recording.events() if "/events" in self.recording.topics else []
+        return self.recording.event_list() if "/events" in self.recording.topics else []
 
     @cached_property
     def phases(self) -> list[tuple[str, float, float]]:

@@ -235,7 +235,7 @@ def replay_source(path, kit) -> dict:
         if INPUT not in rec.topics:
             raise RecordingError(f"{path}: no {INPUT} messages; expected a recording of `workbench teleop`")
         messages = [m.payload for m in rec.messages(INPUT)]
-        demo = next(int(e["demo"]) for e in rec.events() if e.get("event") == "demo_start")
+        demo = next(int(e["demo"]) for e in rec.event_list() if e.get("event") == "demo_start")
         config = rec.attachment("config.yaml").decode()
     start = messages[0]
     keys = ["n"] + [m["key"] for m in messages[1:] if m["key"]]

@@ -10,8 +10,9 @@ from workbench.record.reader import Recording
 def test_wrench_is_weight_in_free_air_and_larger_in_contact(recorded_run):
     with Recording.open(_demos(recorded_run)[0]) as rec:
         w = rec.table("/wrench/wrist/filtered")
-        phases = [e for e in rec.events() if e["event"] == "phase"]
-        start = {e["phase"]: e["time"] for e in phases}
+        events = rec.events()
+        phases = events[events.event == "phase"]
+        start = dict(zip(phases.phase, phases.index))  # phase -> its start (s of sim time)
         carry = w[(w.index > start["carry"] + 0.3) & (w.index < start["align"])]
         # palm + 2 fingers (0.1 kg each) + peg (0.02 kg) hanging from the sensor
         assert carry.fz.median() == pytest.approx(-0.32 * 9.81, rel=0.02)
