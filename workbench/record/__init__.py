@@ -1,7 +1,7 @@
 """Recording: the topic table, MCAP and Rerun sinks, the recorder, the reader, recovery.
 
-``from workbench.record import Recording`` works; the reader is imported only when asked for, so
-the writer process (which imports this package) stays light.
+``from workbench.record import Recording`` (and ``Dataset``) works; the reader is imported only when
+asked for, so the writer process (which imports this package) stays light.
 """
 
 
@@ -10,4 +10,8 @@ def __getattr__(name: str):
         from workbench.record.reader import Recording  # deferred: keeps the writer process's imports light
 
         return Recording
+    if name == "Dataset":
+        from workbench.record.dataset import Dataset  # deferred, as the reader
+
+        return Dataset
     raise AttributeError(name)
