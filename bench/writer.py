@@ -85,7 +85,9 @@ def main() -> None:
                               if m.topic.startswith("/wrench/") and m.topic.count("/") == 2})
             mcap = min(replay(lambda: McapSink(work / "replay.mcap", {}, ""), msgs) for _ in range(args.repeat))
             rrd = work / "replay.rrd"
-            rerun = min(replay(lambda: RerunSink(rrd, "bench", cams, sensors), msgs) for _ in range(args.repeat))
+            # the sink writing, as before compaction on close (bench/rrd_compaction.py measures that)
+            rerun = min(replay(lambda: RerunSink(rrd, "bench", cams, sensors, compact=False), msgs)
+                        for _ in range(args.repeat))
             print(f"{exp:<18}{len(msgs):>9}{duration:>8.1f}{mcap:>12.2f}{rerun:>13.2f}"
                   f"{rerun / duration:>12.3f}{rerun / mcap:>10.1f}x{chunks(rrd):>11}")
 

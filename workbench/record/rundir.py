@@ -11,6 +11,7 @@
     executions/               recordings of evaluation runs (learned skills executed in the cell)
     closed_loop/              seed 000's closed loop: its bound script and recordings
     discarded/                teleoperated demonstrations the operator discarded
+    export/                   what `workbench export` wrote (frames.parquet, outcomes.parquet, images/)
 
 A sweep folder holds Hydra's ``multirun.yaml`` and one such run per job (``0/``, ``1/``, ...).
 """
