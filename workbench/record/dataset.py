@@ -20,6 +20,7 @@ state sample (each /joint_states message):
 from __future__ import annotations
 
 import json
+import numbers
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
@@ -135,9 +136,9 @@ class Dataset:
     def _demo(self, demo) -> Demo:
         if isinstance(demo, Demo):
             return demo
-        if not isinstance(demo, int) or not -len(self) <= demo < len(self):
+        if not isinstance(demo, numbers.Integral) or not -len(self) <= demo < len(self):
             raise IndexError(f"demo {demo!r}: expected a Demo or a position 0..{len(self) - 1} in the dataset")
-        return self.demos[demo]
+        return self.demos[int(demo)]
 
     def frames(self, demo) -> pd.DataFrame:
         """The per-frame table of ``demo`` (a position in the dataset, or a ``Demo``)."""

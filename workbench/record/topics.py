@@ -260,6 +260,8 @@ class CommandKind(JsonKind):
             parts.append(("closed", [g["name"] for g in payload["grippers"]],
                           [float(g["closed"]) for g in payload["grippers"]]))
         for part, names, values in parts:
+            if not names:  # a cell without servoed axes
+                continue
             path = f"{entity(topic)}/{part}"
             if first:
                 rec.log(path, rr.SeriesLines(names=names), static=True)
