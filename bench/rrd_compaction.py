@@ -50,8 +50,8 @@ def excess(path: Path) -> str:
     from workbench.record.rerun_sink import rerun_cli
 
     out = subprocess.run([rerun_cli(), "rrd", "stats", str(path)], capture_output=True, text=True).stdout
-    found = re.search(r"effective:\s+([\d,]+) chunks \(([\d.]+)×\)", out)
-    return f"{found.group(1)} ({found.group(2)}x)" if found else "?"
+    found = re.search(r"effective:\s+([\d,]+) chunks \(([\d.,]+)×\)", out)
+    return f"{found.group(1)} ({found.group(2)}x)" if found else "? (`rerun rrd stats` printed no check)"
 
 
 def main() -> None:
