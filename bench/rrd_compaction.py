@@ -51,7 +51,9 @@ def excess(path: Path) -> str:
 
     out = subprocess.run([rerun_cli(), "rrd", "stats", str(path)], capture_output=True, text=True).stdout
     found = re.search(r"effective:\s+([\d,]+) chunks \(([\d.,]+)×\)", out)
-    return f"{found.group(1)} ({found.group(2)}x)" if found else "? (`rerun rrd stats` printed no check)"
+    if found:
+        return f"{found.group(1)} ({found.group(2)}x)"
+    return "no chunk index" if "no chunk index was found" in out else "? (`rerun rrd stats` printed no check)"
 
 
 def main() -> None:
