@@ -170,6 +170,7 @@ class RecordConfig:
     rates: RatesConfig = field(default_factory=RatesConfig)
     mcap: bool = True
     rerun: bool = True
+    rerun_compact: bool = True  # compact each .rrd when it is closed (`rerun rrd optimize`, ~0.1 s a demo)
     chunk_size: int = 1024 * 1024  # bytes per zstd chunk in the MCAP file
     queue_size: int = 256  # samples buffered for the writer thread
 
@@ -261,6 +262,18 @@ class ReportConfig:
     out_dir: str = "reports"
     recordings_dir: str = "recordings"
     keyframes: int = 6  # frames per camera in the grid
+
+
+@dataclass
+class ExportConfig:
+    """`workbench export RUN`: a run's (or a sweep's) demonstrations as columnar files
+    (``workbench.record.export``: frames.parquet, outcomes.parquet, images/, info.json)."""
+
+    run: str = ""  # a run or sweep directory (or one of its .mcap); empty = newest run of `name`
+    name: str = "pick_insert"
+    recordings_dir: str = "recordings"
+    format: str = "parquet"  # the only format so far
+    out_dir: str = ""  # where the files go; empty = <run>/export/
 
 
 @dataclass

@@ -11,6 +11,7 @@
     executions/               recordings of evaluation runs (learned skills executed in the cell)
     closed_loop/              seed 000's closed loop: its bound script and recordings
     discarded/                teleoperated demonstrations the operator discarded
+    export/                   what `workbench export` wrote (frames.parquet, outcomes.parquet, images/)
 
 A sweep folder holds Hydra's ``multirun.yaml`` and one such run per job (``0/``, ``1/``, ...).
 """
@@ -124,7 +125,7 @@ class RunDir:
             with Recording.open(recording) as rec:
                 return RunDir.demo_index(rec)
         if "/events" in recording.topics:
-            for event in recording.events():
+            for event in recording.event_list():
                 if event.get("event") == "demo_start" and "demo" in event:
                     return int(event["demo"])
         match = DEMO_FILE.fullmatch(recording.path.stem)
