@@ -14,11 +14,22 @@ from omegaconf import MISSING, OmegaConf
 
 
 @dataclass
+class RestConfig:
+    # a loose part that lies still this long (s) on what it rests on is welded to it, their
+    # contacts left out, until anything else comes within `margin`, a gripper holds it or a
+    # fixture clamps (workbench.cell.rest); 0 = never: every contact stays in the solver
+    after: float = 0.0
+    speed: float = 0.05  # mm/s and deg/s: below both, the part lies still
+    margin: float = 0.2  # mm around the part's bounding box that wakes it
+
+
+@dataclass
 class PhysicsConfig:
     dt: float = 0.001  # s; fixed time step (<= 1 ms for precise contacts)
     solver_iterations: int = 50
     erp: float = 0.2  # contact / friction error reduction
     gravity: float = 9810.0  # mm/s², pointing -z
+    rest: RestConfig = field(default_factory=RestConfig)  # parts at rest (off by default)
 
 
 @dataclass
@@ -159,6 +170,7 @@ class RecordConfig:
     rates: RatesConfig = field(default_factory=RatesConfig)
     mcap: bool = True
     rerun: bool = True
+    rerun_compact: bool = True  # compact each .rrd when it is closed (`rerun rrd optimize`, ~0.1 s a demo)
     chunk_size: int = 1024 * 1024  # bytes per zstd chunk in the MCAP file
     queue_size: int = 256  # samples buffered for the writer thread
 
@@ -252,6 +264,18 @@ class ReportConfig:
     # a sweep's to <reports_dir>/<experiment>/<sweep folder>/ (was out_dir)
     reports_dir: str = "reports"
     keyframes: int = 6  # frames per camera in the grid
+
+
+@dataclass
+class ExportConfig:
+    """`workbench export RUN`: a run's (or a sweep's) demonstrations as columnar files
+    (``workbench.record.export``: frames.parquet, outcomes.parquet, images/, info.json)."""
+
+    run: str = ""  # a run or sweep directory (or one of its .mcap); empty = newest run of `name`
+    name: str = "pick_insert"
+    recordings_dir: str = "recordings"
+    format: str = "parquet"  # the only format so far
+    export_dir: str = ""  # where the files go; empty = <run>/export/ (was out_dir)
 
 
 @dataclass

@@ -19,8 +19,8 @@ from typing import TYPE_CHECKING, Any, Callable, ClassVar, Iterable, Mapping, Se
 
 from omegaconf import OmegaConf
 
-from workbench.config import (Config, DemoConfig, FileConfig, ReportConfig, ReproduceConfig, StageConfig, renamed,
-                              schema)
+from workbench.config import (Config, DemoConfig, ExportConfig, FileConfig, ReportConfig, ReproduceConfig, StageConfig,
+                              renamed, schema)
 from workbench.errors import ConfigError
 from workbench.record.rundir import RunDir
 
@@ -274,7 +274,8 @@ def schemas() -> dict[str, type]:
     full = config_schema()
     node_types = {f.name: f.type for f in fields(full)}
     return {"record_schema": full, "cell/schema": node_types["cell"], "demo/schema": node_types["demo"],
-            "report_schema": ReportConfig, "stage_schema": stage_schema(), "file_schema": FileConfig,
+            "report_schema": ReportConfig, "export_schema": ExportConfig, "stage_schema": stage_schema(),
+            "file_schema": FileConfig,
             "reproduce_schema": ReproduceConfig}
 
 

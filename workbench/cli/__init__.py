@@ -39,6 +39,7 @@ VERBS = {
     "evaluate": ("workbench.apps.evaluate", "run", "evaluate a run as its experiment defines it (BLEU, Table I, ...): <run>/evaluation.json"),
     "view": ("workbench.apps.view", "file", "open a .rrd (or .mcap) in the Rerun viewer"),
     "recover": ("workbench.apps.recover", "file", "rebuild a valid .mcap/.rrd from a killed recording"),
+    "export": ("workbench.apps.export", "run", "write a run's demonstrations as Parquet frames + images: <run>/export/"),
     "teleop": ("workbench.apps.teleop", "teleop.replay",
                "demonstrate at the keyboard console (cell=precision|modular), live in Rerun; or replay keys"),
     "reproduce": ("workbench.apps.reproduce", None,
@@ -48,14 +49,15 @@ VERBS = {
 }
 
 
-NAMED_BY_EXPERIMENT = ("learn", "evaluate", "report")
+NAMED_BY_EXPERIMENT = ("learn", "evaluate", "report", "export")
 CONFIG_NAMES = {"record": "config", "learn": "stage", "evaluate": "stage", "report": "report", "view": "file",
-                "recover": "file", "reproduce": "reproduce", "teleop": "teleop"}  # each app's primary config
+                "recover": "file", "reproduce": "reproduce", "teleop": "teleop", "export": "export"}  # each app's primary config
 EXIT_USAGE = 2
 # keys renamed (the old spelling, which users' scripts have -> the key it is now), by primary config:
 # recordings go to `recordings_dir`, reports to `reports_dir`, in every verb
 RENAMED = {"config": {"out_dir": "recordings_dir"}, "teleop": {"out_dir": "recordings_dir"},
-           "reproduce": {"out_dir": "recordings_dir"}, "report": {"out_dir": "reports_dir"}}
+           "reproduce": {"out_dir": "recordings_dir"}, "report": {"out_dir": "reports_dir"},
+           "export": {"out_dir": "export_dir"}}
 
 
 def experiment_verbs() -> dict[str, Verb]:
