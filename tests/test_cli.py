@@ -110,6 +110,7 @@ def test_every_verb_has_a_help_with_its_purpose_argument_and_documented_keys(cap
     report = _help("report", capsys)
     assert "usage: workbench report [RUN]" in report and "RUN  sets run: a run directory" in report
     assert "reports_dir: str = reports" in report and "config groups" not in report  # report composes none
+    assert "or experiment=NAME: the newest run of experiment NAME" in report
     view = _help("view", capsys)
     assert "usage: workbench view [FILE]" in view and "FILE  sets file: path of a .mcap or .rrd" in view
     assert "web: bool = false" in view and "web:" not in _help("recover", capsys)
@@ -157,6 +158,10 @@ def test_bash_completes_verbs_groups_and_keys():
     hydra = subprocess.run([str(VENV_BIN / "workbench"), "-sc", "query=bash"], capture_output=True, text=True,
                            timeout=120, env={**os.environ, "COMP_LINE": "workbench record cell=pre"})
     assert hydra.returncode == 0 and hydra.stdout.split() == ["cell=precision", "cell=precision_oblique"]
+    from workbench.cli.completion import candidates
+
+    # learn / evaluate / report / export: experiment=X is the newest run of X
+    assert candidates(["learn"], "experiment=precision_") == ["experiment=precision_align", "experiment=precision_coil"]
     install = _run("record", "--shell-completion", "install=bash")
     assert install.returncode == 0 and "complete -o default -F _workbench workbench" in install.stdout
 

@@ -66,7 +66,7 @@ def candidates(words: list[str], current: str) -> list[str]:
     if verb == "help":
         return sorted(v for v in verbs() if v.startswith(current)) if not args else []
     from workbench.cli import VERBS, experiment_verbs
-    from workbench.cli.help import groups, schema_type, spec
+    from workbench.cli.help import Group, experiment_names, groups, named_by_experiment, schema_type, spec
 
     if verb not in VERBS and verb not in experiment_verbs():
         return []
@@ -76,6 +76,8 @@ def candidates(words: list[str], current: str) -> list[str]:
     if s.config is None:
         return []
     found = {g.name: g for g in groups(s.config)}
+    if named_by_experiment(verb):  # experiment=X: the newest run of X
+        found["experiment"] = Group("experiment", "", experiment_names())
     key, eq, value = current.partition("=")
     name = key.lstrip("+~")
     if eq:

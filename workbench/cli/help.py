@@ -114,6 +114,18 @@ def groups(config: str) -> tuple[Group, ...]:
     return tuple(Group(g, choice, options[g]) for g, choice in chosen)
 
 
+def named_by_experiment(verb: str) -> bool:
+    """A verb where ``experiment=X`` means the newest run of experiment X (``name=X``)."""
+    from workbench.cli import NAMED_BY_EXPERIMENT
+
+    return verb in NAMED_BY_EXPERIMENT
+
+
+def experiment_names() -> tuple[str, ...]:
+    """The experiment presets (`workbench record experiment=...`), the names their runs go under."""
+    return group_options(("experiment",))["experiment"]
+
+
 def positional_name(key: str) -> str:
     return key.rsplit(".", 1)[-1].upper()
 
@@ -170,6 +182,9 @@ def verb_help(verb: str, only: tuple[str, ...] = ()) -> str:
         key = next((k for n in tree for k in n.keys if k.path == s.positional), None)
         what = f": {key.doc}" if key and key.doc else ""
         lines += ["", "positional:", f"  {positional_name(s.positional)}  sets {s.positional}{what}"]
+    if named_by_experiment(verb):
+        lines += wrap(f"or experiment=NAME: the newest run of experiment NAME (sets name): "
+                      f"{', '.join(experiment_names())}", width=width, initial_indent="  ", subsequent_indent="    ")
     found = groups(s.config)
     if found:
         lines += ["", "config groups (GROUP=OPTION; * = the default):"]
