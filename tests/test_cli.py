@@ -1,6 +1,8 @@
 """The `workbench` console script and its Hydra apps, as a user runs them: usage, `topics`, bad
-values named, missing files named (no run is made; `workbench record`'s is in tests/e2e/test_record.py)."""
+values named, missing files named (no run is made; `workbench record`'s is in tests/e2e/test_record.py);
+each verb's --help and the key comments it reads, bash completion in a real bash, the folder names."""
 
+import dataclasses
 import os
 import shlex
 import shutil
@@ -200,3 +202,40 @@ def test_an_error_inside_an_app_is_our_line_only(tmp_path):
     out = _run("report", f"run={tmp_path}")  # raised in the report app's task function
     assert _one_error(out, "report").startswith(f"{tmp_path}: not a run directory")
     assert "Error executing job" not in out.stderr and len(out.stderr.strip().splitlines()) == 1, out.stderr
+
+
+@dataclasses.dataclass
+class _Documented:  # a node the comment rules are read from
+    plain: int = 1
+    dt: float = 0.001  # s; the step
+    gap: float = 2.0  # mm above the table, a comment that goes on
+    #                   on an indented line below it
+    # a comment above two keys: the first gets it
+    first: str = "a"  # its own
+    second: list[float] = dataclasses.field(default_factory=lambda: [1.0, 2.0])  # mm
+    table: dict[str, int] = dataclasses.field(default_factory=lambda: {  # one per entry below
+        "a": 1,  # the entry's, not the key's
+        "b": 2})
+
+
+def test_key_comments_are_read_from_the_dataclass_source():
+    from workbench.cli.keys import nodes
+
+    (node,) = nodes(_Documented)
+    keys = {k.path: k for k in node.keys}
+    assert (keys["plain"].default, keys["plain"].unit, keys["plain"].doc) == ("1", "", "")
+    assert (keys["dt"].type, keys["dt"].default, keys["dt"].unit, keys["dt"].doc) == ("float", "0.001", "s", "the step")
+    assert keys["gap"].unit == "mm" and keys["gap"].doc == "above the table, a comment that goes on on an indented line below it"
+    assert keys["first"].doc == "a comment above two keys: the first gets it; its own" and keys["second"].doc == ""
+    assert (keys["second"].default, keys["second"].unit) == ("[1.0, 2.0]", "mm")
+    assert keys["table"].doc == "one per entry below" and keys["table"].default == "{a: 1, b: 2}"
+
+
+def test_an_experiments_keys_keep_their_comments_in_the_composed_schema():
+    from workbench.cli.keys import keys
+    from workbench.experiment import config_schema
+
+    found = {k.path: k for k in keys(config_schema())}  # made by workbench.config.schema / extend
+    assert found["learn.n_states"].doc.startswith("HMM states per skill")  # amp_hmm's config.py
+    assert found["precision.max_step"].unit == "mm" and found["precision.max_step"].doc == "per teacher step"
+    assert found["demos"].doc == "demonstrations per run" and "cell.cameras.NAME.width" in found
