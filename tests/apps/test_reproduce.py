@@ -3,7 +3,10 @@ chain (real `workbench` commands; a config error fails in a second or two)."""
 
 from __future__ import annotations
 
+import signal
+import subprocess
 import threading
+import time
 from pathlib import Path
 
 import pytest
@@ -58,3 +61,29 @@ def test_record_and_evaluate_stages_get_their_share_of_the_cores(tmp_path):
     assert jobs == {"record": ["jobs=1"], "learn": [], "evaluate": ["jobs=1"], "report": []}
     (chain,) = plan([Protocol("amp_hmm")], "quick", tmp_path / "rec", tmp_path / "reports", "now")
     assert not any(a.startswith("jobs=") for s in chain.stages for a in s.args)  # 0: none passed
+
+
+@pytest.mark.slow  # a real record stage, stopped
+def test_a_sigterm_stops_the_running_stages_and_starts_no_more(tmp_path):
+    import psutil
+
+    from tests.conftest import VENV_BIN
+    from workbench.record.reader import Recording
+
+    proc = subprocess.Popen([str(VENV_BIN / "workbench"), "reproduce", "presets=[pick_insert]", "size=quick",
+                             f"recordings_dir={tmp_path / 'rec'}", f"reports_dir={tmp_path / 'reports'}"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 300
+    while not list(tmp_path.glob("rec/pick_insert/*/demo_000.mcap")):  # the record stage is recording
+        assert proc.poll() is None and time.monotonic() < deadline, proc.stderr.read() if proc.poll() else "timeout"
+        time.sleep(0.2)
+    stages = psutil.Process(proc.pid).children(recursive=True)
+    proc.send_signal(signal.SIGTERM)
+    out, err = proc.communicate(timeout=300)
+    assert proc.returncode == 128 + signal.SIGTERM, err[-2000:]
+    assert "stopped by signal 15" in err and "| pick_insert | report | 0.0 | skipped |" in out
+    _, alive = psutil.wait_procs(stages, timeout=60)
+    assert not alive  # every stage process and its workers ended
+    for mcap in tmp_path.glob("rec/pick_insert/*/demo_*.mcap"):
+        with Recording.open(mcap) as rec:  # finalized: its summary is there
+            assert rec.topics

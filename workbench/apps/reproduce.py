@@ -9,6 +9,7 @@ then a table of them and where the reports are."""
 
 from __future__ import annotations
 
+import signal
 import subprocess
 import sys
 import threading
@@ -74,13 +75,50 @@ def launcher() -> list[str]:
     return [str(script)] if script.exists() else [sys.executable, "-m", "workbench.cli"]
 
 
-def run_chain(chain: Chain, workbench: list[str], lock: threading.Lock, server: JobServer) -> None:
+class Running:
+    """The stage processes running now. ``stop`` (reproduce's SIGTERM, SIGINT) starts no further
+    stage; a SIGTERM goes on to the running ones, which finalize their files and end (a Ctrl-C
+    reaches them from the terminal itself)."""
+
+    def __init__(self):
+        self.lock, self.procs, self.signal = threading.Lock(), set(), None
+
+    def start(self, args: list[str], **popen) -> subprocess.Popen | None:
+        with self.lock:
+            if self.signal is not None:
+                return None
+            proc = subprocess.Popen(args, **popen)
+            self.procs.add(proc)
+            return proc
+
+    def wait(self, proc: subprocess.Popen) -> int:
+        code = proc.wait()
+        with self.lock:
+            self.procs.discard(proc)
+        return code
+
+    def stop(self, signum: int, frame=None) -> None:
+        with self.lock:
+            self.signal = signum
+            if signum == signal.SIGTERM:
+                for proc in self.procs:
+                    proc.send_signal(signum)
+
+
+def run_chain(chain: Chain, workbench: list[str], lock: threading.Lock, server: JobServer,
+              running: Running | None = None) -> None:
+    running = running or Running()
     chain.run_dir.mkdir(parents=True, exist_ok=True)
     for i, stage in enumerate(chain.stages):
         t0 = time.perf_counter()
         with open(stage.log, "w") as log:
-            code = subprocess.call([*workbench, *stage.args], stdout=log, stderr=subprocess.STDOUT,
-                                   env=server.env(), pass_fds=server.fds)
+            proc = running.start([*workbench, *stage.args], stdout=log, stderr=subprocess.STDOUT,
+                                 env=server.env(), pass_fds=server.fds)
+            if proc is None:  # reproduce was stopped
+                for rest in chain.stages[i:]:
+                    rest.status = "skipped"
+                return
+            code = running.wait(proc)
         stage.seconds = time.perf_counter() - t0
         stage.status = "ok" if code == 0 else f"failed ({code})"
         with lock:
@@ -125,13 +163,15 @@ def main(cfg) -> None:
     for chain in chains:
         for stage in chain.stages:
             print(f"  workbench {' '.join(stage.args)}")
-    lock, t0 = threading.Lock(), time.perf_counter()
+    lock, t0, running = threading.Lock(), time.perf_counter(), Running()
     unstarted = [len(chains)]
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, running.stop)
 
     def lane(chain: Chain, server: JobServer) -> None:
         with lock:
             unstarted[0] -= 1
-        run_chain(chain, launcher(), lock, server)
+        run_chain(chain, launcher(), lock, server, running)
         with lock:
             if unstarted[0] == 0:  # this lane has nothing left to run: its core to the others
                 server.give()
@@ -148,6 +188,10 @@ def main(cfg) -> None:
         report = next((s for s in chain.stages if s.stage == "report"), None)
         if report is not None and report.status == "ok":
             print(f"  {Path(cfg.reports_dir) / chain.protocol.name / RunDir(chain.run_dir).report_folder / 'index.html'}")
+    if running.signal is not None:
+        print(f"stopped by signal {running.signal}: the stages running then finalized their files; "
+              "the rest were skipped", file=sys.stderr)
+        raise SystemExit(128 + running.signal)
     if any(s.status != "ok" for chain in chains for s in chain.stages):
         raise SystemExit(1)
 
