@@ -47,6 +47,21 @@ def test_it_lies_where_it_would_have_lain_awake(config):
         assert np.abs(_position(cell, "peg") - reference).max() < 1e-3  # mm
 
 
+def test_a_part_something_presses_on_from_above_stays_awake_and_sleeps_once_it_is_gone(config):
+    with _cell(config, "cell.parts.peg.length=8") as cell:  # squat: it stands still with a weight on it
+        peg, c = cell.parts["peg"], cell.client
+        (x, y, _), _ = peg.pose()
+        box = p.createMultiBody(baseMass=0.05, baseCollisionShapeIndex=p.createCollisionShape(
+            p.GEOM_BOX, halfExtents=[3, 3, 1], physicsClientId=c), basePosition=[x, y, peg.top + 1.0],
+            physicsClientId=c)  # a 50 g weight on the peg's top face
+        cell.settle(0.5)
+        assert p.getContactPoints(box, peg.body, physicsClientId=c)
+        assert "peg" not in cell.resting.asleep  # still, but pressed from above: awake
+        p.removeBody(box, physicsClientId=c)
+        cell.settle(0.3)
+        assert "peg" in cell.resting.asleep and cell.resting.supports("peg") == [(cell.table, -1)]
+
+
 def test_a_body_coming_near_wakes_it_and_its_contacts_are_back(config):
     with _cell(config) as cell:
         peg, hole = cell.parts["peg"], cell.parts["hole"]

@@ -21,6 +21,9 @@ import pybullet as p
 from workbench.cell.weld import weld
 
 
+CARRIES = 0.1  # a body carries the part when the upward part of its contact force is at least this share
+
+
 @dataclass
 class Asleep:
     constraint: int
@@ -86,15 +89,22 @@ class Resting:
         return math.hypot(*v) < self.speed and math.degrees(math.hypot(*w)) < self.speed
 
     def _sleep(self, name: str, body: int) -> None:
+        """Weld the part to what carries it, if everything it touches carries it: each body's
+        contacts push it up (a needle pressing on it from above, a finger touching its side keep
+        it awake: they act on it, and it must answer)."""
         contacts = p.getContactPoints(bodyA=body, physicsClientId=self.client)
         if not contacts:  # still in the air (the top of a throw): nothing to rest on
             return
-        load: dict[tuple[int, int], float] = {}
-        for c in contacts:
-            load[(c[2], c[4])] = load.get((c[2], c[4]), 0.0) + c[9]
-        carrier = max(load, key=load.get)  # the weld goes to what carries most of it
-        self.asleep[name] = Asleep(weld(self.client, carrier[0], carrier[1], body), sorted(load))
-        for other, link in load:
+        force: dict[tuple[int, int], float] = {}
+        up: dict[tuple[int, int], float] = {}
+        for c in contacts:  # c[7]: the normal on the other body, towards this part; c[9]: its force
+            force[(c[2], c[4])] = force.get((c[2], c[4]), 0.0) + c[9]
+            up[(c[2], c[4])] = up.get((c[2], c[4]), 0.0) + c[9] * c[7][2]
+        if any(up[k] <= CARRIES * force[k] for k in force):
+            return
+        carrier = max(up, key=up.get)  # the weld goes to what carries most of it
+        self.asleep[name] = Asleep(weld(self.client, carrier[0], carrier[1], body), sorted(force))
+        for other, link in force:
             p.setCollisionFilterPair(other, body, link, -1, 0, physicsClientId=self.client)
 
     def _approached(self, name: str, body: int) -> bool:
