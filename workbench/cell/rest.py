@@ -21,13 +21,13 @@ import pybullet as p
 from workbench.cell.weld import weld
 
 
-CARRIES = 0.1  # a body carries the part when the upward part of its contact force is at least this share
+PRESSES = 0.1  # a body presses on the part from above when its contact force points down by this share
 
 
 @dataclass
 class Asleep:
     constraint: int
-    supports: list[tuple[int, int]]  # (body, link) it rested on: their contacts are left out
+    supports: list[tuple[int, int]]  # (body, link) it touched, its carrier first: their contacts are left out
 
 
 @dataclass
@@ -89,9 +89,8 @@ class Resting:
         return math.hypot(*v) < self.speed and math.degrees(math.hypot(*w)) < self.speed
 
     def _sleep(self, name: str, body: int) -> None:
-        """Weld the part to what carries it, if everything it touches carries it: each body's
-        contacts push it up (a needle pressing on it from above, a finger touching its side keep
-        it awake: they act on it, and it must answer)."""
+        """Weld the part to what carries most of it, unless something presses on it from above
+        (a needle dispensing on it: it acts on the part, and the part must answer)."""
         contacts = p.getContactPoints(bodyA=body, physicsClientId=self.client)
         if not contacts:  # still in the air (the top of a throw): nothing to rest on
             return
@@ -100,17 +99,31 @@ class Resting:
         for c in contacts:  # c[7]: the normal on the other body, towards this part; c[9]: its force
             force[(c[2], c[4])] = force.get((c[2], c[4]), 0.0) + c[9]
             up[(c[2], c[4])] = up.get((c[2], c[4]), 0.0) + c[9] * c[7][2]
-        if any(up[k] <= CARRIES * force[k] for k in force):
+        if any(up[k] < -PRESSES * force[k] for k in force):
             return
-        carrier = max(up, key=up.get)  # the weld goes to what carries most of it
-        self.asleep[name] = Asleep(weld(self.client, carrier[0], carrier[1], body), sorted(force))
+        carrier = max(up, key=up.get)
+        if up[carrier] <= 0:
+            return
+        others = sorted(k for k in force if k != carrier)
+        self.asleep[name] = Asleep(weld(self.client, carrier[0], carrier[1], body), [carrier, *others])
         for other, link in force:
             p.setCollisionFilterPair(other, body, link, -1, 0, physicsClientId=self.client)
 
+    def _moving(self, body: int, link: int) -> bool:
+        if link < 0:
+            v, w = p.getBaseVelocity(body, physicsClientId=self.client)
+        else:
+            v, w = p.getLinkState(body, link, computeLinkVelocity=1, physicsClientId=self.client)[6:8]
+        return math.hypot(*v) >= self.speed or math.degrees(math.hypot(*w)) >= self.speed
+
     def _approached(self, name: str, body: int) -> bool:
-        """Something other than the part and its supports within ``margin`` of its bounding box."""
+        """Something other than the part and what it touched within ``margin`` of its bounding box,
+        or one of those (but its carrier) moving: a finger opening, a neighbour pushed."""
+        carrier, *others = self.asleep[name].supports
+        if any(self._moving(b, link) for b, link in others):
+            return True
         lo, hi = p.getAABB(body, -1, physicsClientId=self.client)
         lo, hi = [v - self.margin for v in lo], [v + self.margin for v in hi]
         near = p.getOverlappingObjects(lo, hi, physicsClientId=self.client) or ()
-        resting_on = {b for b, _ in self.asleep[name].supports}
-        return any(b != body and b not in resting_on for b, _ in near)
+        touched = {b for b, _ in self.asleep[name].supports}
+        return any(b != body and b not in touched for b, _ in near)
