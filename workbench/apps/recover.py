@@ -1,4 +1,5 @@
-"""`workbench recover FILE`: rebuild `<stem>.recovered.mcap` and `.rrd` from a killed recording."""
+"""`workbench recover FILE`: rebuild `<stem>.recovered.mcap` and `.rrd` from a killed or damaged
+recording, and say what was lost (``workbench.record.recover.recover``)."""
 
 from __future__ import annotations
 
@@ -16,9 +17,14 @@ register_configs()
 @hydra.main(config_path=CONF_DIR, config_name="file", version_base="1.3")
 def main(cfg) -> None:
     result = recover(Path(cfg.file))
-    state = f"damaged tail dropped ({result.damaged})" if result.damaged else "the input was complete"
-    print(f"recovered {result.messages} messages: {state}")
-    print(f"  {result.mcap}\n  {result.rrd}")
+    if not result.damaged:
+        print(f"recovered {result.messages} messages: the input was complete")
+    else:
+        print(f"recovered {result.messages} messages; damaged: {result.damaged}")
+        print("lost:" if result.lost else "lost: no message (every chunk was intact)")
+        for lost in result.lost:
+            print(f"  {lost}")
+    print(f"  {result.mcap}" + (f"\n  {result.rrd}" if result.rrd else ""))
 
 
 if __name__ == "__main__":

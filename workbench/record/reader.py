@@ -3,7 +3,9 @@ the index (other topics' messages are never decoded), tables as pandas DataFrame
 
 from __future__ import annotations
 
+import heapq
 import json
+import struct
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterator
@@ -13,9 +15,13 @@ import numpy as np
 import pandas as pd
 from mcap.exceptions import McapError
 from mcap.reader import make_reader
+from mcap.records import Message as McapMessage
+from mcap.stream_reader import MAGIC_SIZE
+from mcap.writer import MCAP0_MAGIC as MCAP_MAGIC
 from mcap_protobuf.decoder import DecoderFactory
 
-from workbench.errors import RecordingError
+from workbench.errors import DamagedChunk, RecordingError
+from workbench.record.chunks import ChunkDamaged, message_index, open_bytes, read_chunk, trusted_summary
 from workbench.record.topics import TopicSpec, spec_or_fallback
 
 
@@ -49,36 +55,48 @@ class Message:
 
 
 class Recording:
-    """``Recording.open(path)`` on a ``.mcap`` (or its ``.rrd`` sibling's stem)."""
+    """``Recording.open(path)`` on a ``.mcap`` (or its ``.rrd`` sibling's stem).
 
-    def __init__(self, path: Path):
+    Messages are read chunk by chunk through the summary's chunk index, each chunk's CRC checked.
+    A damaged chunk raises ``DamagedChunk`` (a ``RecordingError`` naming the file, the chunk's byte
+    offset, and the topics and time range it held) when a read reaches it; with
+    ``skip_damaged=True`` it is skipped instead (listed in ``.damaged``) and every other chunk is
+    read. ``verify()`` checks every chunk at once. A file whose summary is missing or fails its
+    CRC is refused: `workbench recover` rebuilds it (``workbench.record.recover``)."""
+
+    def __init__(self, path: Path, skip_damaged: bool = False):
         self.path = path
+        self.skip_damaged = skip_damaged
+        self.damaged: list[DamagedChunk] = []  # chunks skipped so far (skip_damaged=True)
+        self._buf = open_bytes(path)
+        if self._buf[:MAGIC_SIZE] != MCAP_MAGIC:
+            self.close()
+            raise RecordingError(f"{path}: not an MCAP file (no MCAP magic at its start)")
+        summary, why = trusted_summary(self._buf)
+        if summary is None or summary.statistics is None:
+            self.close()
+            raise RecordingError(f"{path}: the MCAP summary is unusable: {why or 'it has no statistics'}; "
+                                 f"`workbench recover {path}` rebuilds it from the intact chunks")
+        self._summary = summary
         self._file = open(path, "rb")
-        try:
-            self._reader = make_reader(self._file, decoder_factories=[DecoderFactory()])
-            self._summary = self._reader.get_summary()
-        except (McapError, ValueError, OSError, EOFError) as exc:
-            self._file.close()
-            raise RecordingError(f"{path}: not a readable MCAP file ({exc}); "
-                                 f"`workbench recover {path}` rebuilds a truncated one") from None
-        if self._summary is None or self._summary.statistics is None:
-            self._file.close()
-            raise RecordingError(f"{path}: the MCAP file has no summary (was the recording killed?); "
-                                 f"`workbench recover {path}` rebuilds it")
+        self._reader = make_reader(self._file)
         self._decoders = {}
         self._topics: dict[str, TopicInfo] | None = None
 
     @classmethod
-    def open(cls, path) -> "Recording":
+    def open(cls, path, skip_damaged: bool = False) -> "Recording":
         path = Path(path)
         if path.suffix == ".rrd":
             path = path.with_suffix(".mcap")
         if not path.exists():
             raise RecordingError(f"{path}: no such recording")
-        return cls(path)
+        return cls(path, skip_damaged)
 
     def close(self) -> None:
-        self._file.close()
+        if getattr(self, "_file", None) is not None:
+            self._file.close()
+        if hasattr(self._buf, "close"):
+            self._buf.close()
 
     def __enter__(self):
         return self
@@ -96,15 +114,69 @@ class Recording:
         for cid, ch in sorted(self._summary.channels.items()):
             schema = self._summary.schemas.get(ch.schema_id)
             count = stats.channel_message_counts.get(cid, 0)
-            t0, t1 = self._time_range(ch.topic) if count else (0.0, 0.0)
+            t0, t1 = self._time_range(cid) if count else (0.0, 0.0)
             out[ch.topic] = TopicInfo(ch.topic, schema.name if schema else "", ch.message_encoding, count, t0, t1)
         self._topics = out
         return out
 
-    def _time_range(self, topic: str) -> tuple[float, float]:
-        """First and last log time of a topic: one message read from each end of the index."""
-        ends = [next(self._reader.iter_messages(topics=[topic], reverse=rev))[2].log_time for rev in (False, True)]
-        return ends[0] * 1e-9, ends[1] * 1e-9
+    def _time_range(self, channel_id: int) -> tuple[float, float]:
+        """First and last log time of a channel, from its message index records (nothing is
+        decompressed); a chunk whose index is unreadable counts with its chunk index's range."""
+        times = []
+        for ci in self._summary.chunk_indexes:
+            if channel_id in ci.message_index_offsets:
+                index = message_index(self._buf, ci.message_index_offsets[channel_id])
+                times += [t for t, _ in index.records] if index else [ci.message_start_time, ci.message_end_time]
+        return (min(times) * 1e-9, max(times) * 1e-9) if times else (0.0, 0.0)
+
+    # -- chunks --------------------------------------------------------------------------------
+    def _damage(self, ci, reason: str) -> DamagedChunk:
+        channels = self._summary.channels
+        topics = tuple(sorted(channels[c].topic for c in ci.message_index_offsets if c in channels))
+        return DamagedChunk(self.path, ci.chunk_start_offset, reason, topics, ci.message_start_time * 1e-9,
+                            ci.message_end_time * 1e-9)
+
+    def _chunk(self, ci) -> list:
+        """The records of an indexed chunk; a damaged one raises DamagedChunk, or is skipped
+        (listed in ``damaged``, no records) with ``skip_damaged``."""
+        try:
+            _, records, end = read_chunk(self._buf, ci.chunk_start_offset)
+            if end - ci.chunk_start_offset != ci.chunk_length:
+                raise ChunkDamaged(ci.chunk_start_offset, f"its length differs from the chunk index's "
+                                                          f"({end - ci.chunk_start_offset} != {ci.chunk_length} bytes)")
+            return records
+        except ChunkDamaged as exc:
+            error = self._damage(ci, exc.reason)
+        if not self.skip_damaged:
+            raise error
+        if all(d.offset != error.offset for d in self.damaged):
+            self.damaged.append(error)
+        return []
+
+    def verify(self) -> list[DamagedChunk]:
+        """Every damaged chunk of the file (each chunk decompressed and its CRC checked), raising none."""
+        found = []
+        for ci in self._summary.chunk_indexes:
+            try:
+                read_chunk(self._buf, ci.chunk_start_offset)
+            except ChunkDamaged as exc:
+                found.append(self._damage(ci, exc.reason))
+        return found
+
+    def _raw_messages(self, channel_ids: set[int]):
+        """The channels' messages in log-time order (ties in file order), reading a chunk only when
+        its first log time comes up, as mcap's SeekingReader does."""
+        heap = [(ci.message_start_time, 0, i, ci) for i, ci in enumerate(self._summary.chunk_indexes)
+                if not ci.message_index_offsets or channel_ids & ci.message_index_offsets.keys()]
+        heapq.heapify(heap)
+        while heap:
+            _, kind, order, item = heapq.heappop(heap)
+            if kind:
+                yield item
+                continue
+            for j, record in enumerate(self._chunk(item)):
+                if isinstance(record, McapMessage) and record.channel_id in channel_ids:
+                    heapq.heappush(heap, (record.log_time, 1, (order, j), record))
 
     @property
     def duration(self) -> float:
@@ -114,17 +186,23 @@ class Recording:
     @property
     def manifest(self) -> dict:
         """The run manifest; ``config`` is the resolved YAML, ``packages`` a dict of versions."""
-        for meta in self._reader.iter_metadata():
-            if meta.name == "manifest":
-                out = dict(meta.metadata)
-                out["packages"] = json.loads(out.get("packages", "{}"))
-                return out
+        try:
+            for meta in self._reader.iter_metadata():
+                if meta.name == "manifest":
+                    out = dict(meta.metadata)
+                    out["packages"] = json.loads(out.get("packages", "{}"))
+                    return out
+        except (McapError, ValueError, struct.error) as exc:  # a metadata record has no CRC
+            raise RecordingError(f"{self.path}: the manifest metadata record is damaged ({exc})") from None
         raise RecordingError(f"{self.path}: no manifest metadata record")
 
     def attachment(self, name: str) -> bytes:
-        for att in self._reader.iter_attachments():
-            if att.name == name:
-                return att.data
+        try:
+            for att in self._reader.iter_attachments():
+                if att.name == name:
+                    return att.data
+        except (McapError, ValueError, struct.error) as exc:
+            raise RecordingError(f"{self.path}: the attachment records are damaged ({exc})") from None
         raise RecordingError(f"{self.path}: no attachment named {name!r}")
 
     # -- messages ------------------------------------------------------------------------------
@@ -141,13 +219,16 @@ class Recording:
 
     def _messages(self, topic: str) -> Iterator[Message]:
         kind = self.spec(topic).kind
-        for schema, channel, msg in self._reader.iter_messages(topics=[topic]):
+        channels = {cid: ch for cid, ch in self._summary.channels.items() if ch.topic == topic}
+        for msg in self._raw_messages(set(channels)):
+            channel = channels[msg.channel_id]
             if channel.message_encoding == "json":
                 decoded = json.loads(msg.data)
             else:
-                if schema.id not in self._decoders:
-                    self._decoders[schema.id] = DecoderFactory().decoder_for("protobuf", schema)
-                decoded = kind.decode(self._decoders[schema.id](msg.data))
+                if channel.schema_id not in self._decoders:
+                    schema = self._summary.schemas[channel.schema_id]
+                    self._decoders[channel.schema_id] = DecoderFactory().decoder_for("protobuf", schema)
+                decoded = kind.decode(self._decoders[channel.schema_id](msg.data))
             yield Message(topic, msg.log_time * 1e-9, msg.sequence, decoded)
 
     def table(self, topic: str) -> pd.DataFrame:
