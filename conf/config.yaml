@@ -9,9 +9,9 @@ defaults:
 
 hydra:
   run:
-    dir: ${out_dir}/${name}/${now:%Y-%m-%d_%H-%M-%S}
+    dir: ${claim_dir:${out_dir}/${name}/${now:%Y-%m-%d_%H-%M-%S}}  # a new folder: -1, -2, ... if taken
   sweep:
-    dir: ${out_dir}/${name}/multirun_${now:%Y-%m-%d_%H-%M-%S}
+    dir: ${claim_dir:${out_dir}/${name}/multirun_${now:%Y-%m-%d_%H-%M-%S}}
     subdir: ${hydra.job.num}
   job:
     chdir: false

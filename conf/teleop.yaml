@@ -16,6 +16,6 @@ record:
 
 hydra:
   run:
-    dir: ${out_dir}/${name}/${now:%Y-%m-%d_%H-%M-%S}
+    dir: ${claim_dir:${out_dir}/${name}/${now:%Y-%m-%d_%H-%M-%S}}  # a new folder: -1, -2, ... if taken
   job:
     chdir: false

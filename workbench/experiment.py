@@ -270,6 +270,10 @@ def register_configs() -> None:
     """Store the schemas and the packages' presets in Hydra's ConfigStore (the apps call this)."""
     from hydra.core.config_store import ConfigStore
 
+    from workbench.record.rundir import claim_dir
+
+    # ${claim_dir:PATH}: a new run folder (PATH, else PATH-1, PATH-2, ...), once per config and its sweep jobs
+    OmegaConf.register_new_resolver("claim_dir", claim_dir, use_cache=True, replace=True)
     cs = ConfigStore.instance()
     full = config_schema()
     cs.store(name="record_schema", node=full)

@@ -56,8 +56,8 @@ def test_random_state_object_is_stored_as_null(tmp_path):
      r"not a saved Toy: format tag 'workbench\.Other/1' found"),
     ('[1, 2]', r"not a saved Toy: format tag None found"),
     ('{"format": "workbench.Toy/1", "params": {"beta": 1}, "fitted": {"w_": 1}}', r"params do not fit Toy"),
-    ('{"format": "workbench.Toy/1", "params": {}, "fitted": {}}', r"fitted: missing w_"),
-    ('{"format": "workbench.Toy/1", "params": {}, "fitted": {"w_": 1, "w": 2}}', r"'w' is not a learned"),
+    ('{"format": "workbench.Toy/1", "params": {}, "fitted": {}}', r"fitted\.w_: missing"),
+    ('{"format": "workbench.Toy/1", "params": {}, "fitted": {"w_": 1, "w": 2}}', r"fitted\.w: not a learned"),
 ])
 def test_bad_files_are_refused_with_the_file_named(tmp_path, text, match):
     path = tmp_path / "bad.json"

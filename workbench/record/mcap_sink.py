@@ -16,7 +16,7 @@ class _WriteThrough:
     killed process leaves every complete chunk on disk for `workbench recover`."""
 
     def __init__(self, path):
-        self._f = open(path, "wb", buffering=0)
+        self._f = open(path, "xb", buffering=0)  # exclusive: never over an existing file
 
     def write(self, data) -> int:
         view = memoryview(data)

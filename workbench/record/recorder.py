@@ -23,7 +23,7 @@ from workbench.cell.cell import check_physics
 from workbench.errors import ConfigError, DemoFailed
 from workbench.parallel import StopRequest, resolve_jobs, run_parallel, stop_between_steps
 from workbench.record.manifest import build_manifest
-from workbench.record.rundir import RunDir
+from workbench.record.rundir import RunDir, ensure_new
 from workbench.record.writer import Writer
 from workbench.units import M_PER_UNIT, N_PER_UNIT, NM_PER_UNIT, NS_PER_S
 
@@ -138,6 +138,8 @@ def record_demo(cfg, demo: int, stem: Path, writer: Writer, teacher, progress=No
             specs.append(dict(type="rerun", path=str(stem.with_suffix(".rrd")),
                               recording_id=f"{cfg.name}-seed{seed}-demo{demo}", cameras=list(cell.cameras),
                               sensors=[s.name for s in cell.sensors()], live=live))
+        for spec in specs:
+            ensure_new(spec["path"])  # the sinks open them exclusively, too
         writer.open(specs)
         outcome, result = "success", {}
         try:
@@ -255,6 +257,7 @@ def record_run(cfg, out_dir: Path, teacher_for) -> dict:
     run_dir = RunDir(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     run = {"experiment": cfg.name, "seed": int(cfg.seed), "demos": []}
+    run_dir.claim_summary(run)  # a RecordingError if another run recorded here
     takes = [Take(cfg, demo, run_dir.demo_stem(demo), teacher_for(demo)) for demo in range(cfg.demos)]
 
     def done(i: int, summary: dict) -> None:

@@ -17,6 +17,7 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
+from workbench.record.rundir import create_exclusive
 from workbench.record.topics import TopicSpec, all_topics, entity, spec_for
 
 
@@ -157,6 +158,7 @@ class RerunSink:
     def __init__(self, path, recording_id: str, cameras: list[str], sensors: list[str], live: str = ""):
         """``live``: a Rerun gRPC URL (a viewer, or `workbench teleop`'s server) that gets the stream too."""
         self.path = str(path)
+        create_exclusive(self.path)  # claimed before Rerun's file sink writes to it: never an existing file
         self.rec = rr.RecordingStream("assembly-workbench", recording_id=recording_id)
         self.cameras, self.sensors = list(cameras), list(sensors)
         sinks = [rr.FileSink(self.path)] + ([rr.GrpcSink(live)] if live else [])

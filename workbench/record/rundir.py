@@ -18,6 +18,7 @@ A sweep folder holds Hydra's ``multirun.yaml`` and one such run per job (``0/``,
 from __future__ import annotations
 
 import json
+import os
 import re
 import shutil
 from dataclasses import dataclass
@@ -28,6 +29,44 @@ import yaml
 from workbench.errors import RecordingError
 
 DEMO_FILE = re.compile(r"demo_(\d+)")  # demo_NNN (.mcap / .rrd): ``demo_stem``'s names
+
+
+def claim_dir(path) -> str:
+    """Create a new folder at ``path``, atomically and exclusively (``os.mkdir``): if it exists
+    (another run started in the same second), ``path-1``, ``path-2``, ... whichever is free first.
+    Its parents are made as needed. The run folders' resolver (``${claim_dir:...}`` in
+    conf/config.yaml's ``hydra.run.dir`` and ``hydra.sweep.dir``, cached per config, so every job
+    of one sweep shares its folder)."""
+    base = Path(str(path))
+    base.parent.mkdir(parents=True, exist_ok=True)
+    for n in range(10_000):
+        candidate = base if n == 0 else base.with_name(f"{base.name}-{n}")
+        try:
+            os.mkdir(candidate)
+        except FileExistsError:
+            continue
+        return str(candidate)
+    raise RecordingError(f"{base}: 10,000 run folders of this name exist; choose another out_dir")
+
+
+def _exists(path) -> RecordingError:
+    return RecordingError(f"{path}: exists; a recording is never written over (another run in this "
+                          f"folder?); record into a new folder")
+
+
+def ensure_new(path) -> None:
+    """A RecordingError if ``path`` exists (checked before a writer process opens it exclusively)."""
+    if os.path.lexists(path):
+        raise _exists(path)
+
+
+def create_exclusive(path) -> None:
+    """Create the empty file ``path``, failing with a RecordingError if it exists (``O_EXCL``): no
+    recording is ever written over."""
+    try:
+        os.close(os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o644))
+    except FileExistsError:
+        raise _exists(path) from None
 
 
 @dataclass(frozen=True)
@@ -141,8 +180,18 @@ class RunDir:
         except (OSError, ValueError) as exc:
             raise RecordingError(f"{self.summary_file}: unreadable run summary ({exc})") from None
 
+    def claim_summary(self, summary: dict) -> None:
+        """Write the first run.json of a run; a RecordingError if the folder has one (another run's)."""
+        create_exclusive(self.summary_file)
+        self.write_summary(summary)
+
     def write_summary(self, summary: dict) -> None:
-        self.summary_file.write_text(json.dumps(summary, indent=2))
+        """Replace run.json atomically (a new file renamed over it: a reader, or a kill, never sees
+        half of it)."""
+        tmp = self.summary_file.with_name(f".run.json.{os.getpid()}.tmp")
+        with open(tmp, "x") as f:
+            f.write(json.dumps(summary, indent=2))
+        os.replace(tmp, self.summary_file)
 
     def write_config(self, config_yaml: str) -> None:
         self.config_file.parent.mkdir(parents=True, exist_ok=True)
