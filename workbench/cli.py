@@ -140,7 +140,6 @@ def precheck(verb: str, args: list[str]) -> None:
     if sweeps(args):
         return
     from hydra import compose, initialize_config_dir
-    from omegaconf import OmegaConf
 
     from workbench.apps import CONF_DIR
     from workbench.experiment import register_configs
@@ -148,8 +147,32 @@ def precheck(verb: str, args: list[str]) -> None:
     register_configs()
     plain = [a for a in args if not a.startswith("hydra.")]
     with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
-        cfg = compose(CONFIG_NAMES[verb], overrides=plain)
-    for arg in plain:
+        try:
+            cfg = compose(CONFIG_NAMES[verb], overrides=plain)
+        except (ValueError, TypeError) as exc:
+            from hydra.errors import HydraException
+            from omegaconf.errors import OmegaConfBaseException
+
+            if isinstance(exc, (HydraException, OmegaConfBaseException)):
+                raise
+            raise composition_error(plain, exc) from exc  # Hydra's plain ValueError, e.g. `cell=0`
+    check_composed(verb, cfg, plain)
+
+
+def composition_error(args: list[str], exc: Exception) -> ConfigError:
+    """A ConfigError for an override Hydra refused with a plain ValueError (a group option that is a
+    number, ``cell=0``), naming the override (the first group-like one, else the whole line)."""
+    group_like = [a for a in args if "=" in a and "." not in a.split("=", 1)[0]]
+    key = group_like[0].split("=", 1)[0].lstrip("+~") if len(group_like) == 1 else " ".join(args)
+    return ConfigError(key, f"{exc}; a config group's option is a name (e.g. cell=gantry)")
+
+
+def check_composed(verb: str, cfg, args: list[str]) -> None:
+    """``precheck``'s checks of a composed config: no ``+key`` a structured node does not define,
+    and `record`'s run settings (``workbench.record.recorder.check_run``)."""
+    from omegaconf import OmegaConf
+
+    for arg in args:
         if arg.startswith("+") and not arg.startswith("++"):
             key = arg[1:].split("=", 1)[0]
             parent_key, _, name = key.rpartition(".")

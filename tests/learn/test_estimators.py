@@ -192,3 +192,42 @@ def test_no_global_logging_side_effects():
     SkillHMM(n_states=5, n_iter=5, random_state=0).fit(SEQUENCES)
     bleu([1, 2], [[1, 2, 3]], order=4, smoothing="none")
     assert {n: logging.getLogger(n).level for n in names} == before
+
+
+def _edit(doc, where: str, key: str, value=None, delete: bool = False) -> dict:
+    doc = json.loads(json.dumps(doc))
+    if delete:
+        del doc[where][key]
+    else:
+        doc[where][key] = value
+    return doc
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_truncated_or_edited_files_name_the_file_and_field(name, fitted, tmp_path):
+    """Issue 18 item 6: a truncated file, a learned attribute missing or of the wrong type, a broken
+    array, a parameter of the wrong type: each a ModelFileError (a WorkbenchError: `workbench` prints
+    it and exits 2) naming the file and the field."""
+    from workbench.cli import user_error
+    from workbench.errors import WorkbenchError
+
+    model = fitted[name]
+    cls = type(model)
+    path = model.save(tmp_path / "m.json")
+    text = path.read_text()
+    doc = json.loads(text)
+    attr = cls._fitted_attributes[0]
+    int_param = next(k for k, v in doc["params"].items() if type(v) is int)
+    cases = [(text[: len(text) // 2], "truncated"),
+             (_edit(doc, "fitted", attr, "oops"), f"fitted.{attr}: expected a numeric array"),
+             (_edit(doc, "fitted", attr, delete=True), f"fitted.{attr}: missing"),
+             (_edit(doc, "fitted", attr, {"__ndarray__": [[1]], "dtype": "nope", "shape": [1]}), f"fitted.{attr}: expected"),
+             (_edit(doc, "params", int_param, "three"), f"params.{int_param}: expected an integer"),
+             (_edit(doc, "params", "colour", 1), "params.colour: params do not fit")]
+    for content, match in cases:
+        bad = tmp_path / "bad.json"
+        bad.write_text(content if isinstance(content, str) else json.dumps(content))
+        with pytest.raises(ModelFileError) as err:
+            cls.load(bad)
+        assert str(err.value).startswith(f"{bad}: ") and match in str(err.value), (match, str(err.value))
+        assert isinstance(err.value, WorkbenchError) and user_error(err.value, "evaluate", None) == str(err.value)

@@ -25,6 +25,7 @@ from workbench.experiments.amp_hmm.config import SKILLS
 from workbench.experiments.amp_hmm.segment import Segment, by_skill
 from workbench.learn.baselines import GMRSequence, LWRSequence
 from workbench.learn.hmm import SkillHMM
+from workbench.learn.persist import ModelFileError, field_of, read_json
 
 log = logging.getLogger(__name__)
 
@@ -149,9 +150,12 @@ def read_index(directory) -> dict:
     path = Path(directory) / INDEX
     if not path.is_file():
         raise FileNotFoundError(f"{path}: no skill models here; fit them with `workbench learn run=<run dir>`")
-    data = json.loads(path.read_text())
-    if data.get("format") != FORMAT:
-        raise ValueError(f"{path}: expected a {FORMAT} JSON file, got format {data.get('format')!r}")
+    data = read_json(path, f"{FORMAT} index")
+    if not isinstance(data, dict) or data.get("format") != FORMAT:
+        found = data.get("format") if isinstance(data, dict) else None
+        raise ModelFileError(path, f"format: expected {FORMAT!r}, got {found!r}", found, FORMAT)
+    for skill, info in field_of(data, path, "skills", dict).items():
+        field_of(info, path, "length", int, f"skills.{skill}.")
     return data
 
 

@@ -24,7 +24,7 @@ import numpy as np
 from workbench.control.stiffness import StiffnessProfile, fit_profile
 from workbench.learn.coupled import CoupledGMR
 from workbench.learn.lpvds import LPVDS
-from workbench.learn.persist import load_model
+from workbench.learn.persist import ModelFileError, field_of, load_model, read_json
 from workbench.learn.seds import SEDS
 from workbench.vision.epipolar import fundamental_from_projections
 from workbench.vision.frames import EpipolarState, ReferenceFrame
@@ -94,8 +94,14 @@ class Action:
     @classmethod
     def load(cls, directory) -> "Action":
         d = Path(directory)
-        doc = json.loads((d / "action.json").read_text())
-        action = cls(**doc)
+        path = d / "action.json"
+        doc = read_json(path, "saved action")
+        kinds = {"index": int, "name": str, "action_class": str, "controllers": list, "objects": dict,
+                 "target": list, "params": dict}
+        for key in doc if isinstance(doc, dict) else ():
+            if key not in kinds:
+                raise ModelFileError(path, f"{key}: not a field of a saved action (it has {', '.join(kinds)})")
+        action = cls(**{key: field_of(doc, path, key, kind) for key, kind in kinds.items()})
         for key, classes in MODELS.items():
             for name in (f"{key}.json", OLD_FILES.get(key)):
                 if name and (d / name).exists():
@@ -172,7 +178,11 @@ def is_skill(directory) -> bool:
 
 def load_skill(directory) -> list[Action]:
     d = Path(directory)
-    doc = json.loads((d / SKILL_FILE).read_text())
-    if doc.get("format") != "workbench.skill/1":
-        raise ValueError(f"{d / SKILL_FILE}: not a saved skill (format workbench.skill/1)")
-    return [Action.load(d / f"action_{a['index']:02d}") for a in doc["actions"]]
+    path = d / SKILL_FILE
+    doc = read_json(path, "saved skill (format workbench.skill/1)")
+    if not isinstance(doc, dict) or doc.get("format") != "workbench.skill/1":
+        found = doc.get("format") if isinstance(doc, dict) else None
+        raise ModelFileError(path, f"format: expected 'workbench.skill/1', got {found!r}", found, "workbench.skill/1")
+    actions = field_of(doc, path, "actions", list)
+    return [Action.load(d / f"action_{field_of(a, path, 'index', int, f'actions[{i}].'):02d}")
+            for i, a in enumerate(actions)]
