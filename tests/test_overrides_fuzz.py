@@ -10,7 +10,7 @@ less cost (``fast_check``): the config of their group options is composed once b
 by Hydra's own ``_apply_overrides_to_config`` (what ``compose`` does after the defaults list), then
 ``workbench.cli.check_composed``. ``test_the_fast_path_agrees_with_precheck`` checks on generated
 examples that it says what ``workbench.cli.precheck`` (the real path) says, and a few real
-subprocess runs check the exit code. ``make test`` runs ``FUZZ_EXAMPLES`` (300) examples; the
+subprocess runs check the exit code (marked slow: ~8 s each). ``make test`` runs ``FUZZ_EXAMPLES`` (300) examples; the
 10,000 of the issue: ``WORKBENCH_FUZZ_EXAMPLES=10000 pytest tests/test_overrides_fuzz.py``.
 """
 
@@ -151,6 +151,7 @@ def test_the_fast_path_agrees_with_precheck(args):
     assert outcome(fast_check, args) == outcome(lambda a: precheck("record", a), args)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("args, message", [
     (["demos=two"], "demos"),
     (["physics.dt=-1"], "physics.dt"),

@@ -21,7 +21,8 @@ def main(cfg) -> None:
         print(f"recovered {result.messages} messages: the input was complete")
     else:
         print(f"recovered {result.messages} messages; damaged: {result.damaged}")
-        print("lost:" if result.lost else "lost: no message (every chunk was intact)")
+        print("lost:" if result.lost else "lost: no chunk of the file was damaged (what the writer had not "
+                                          "written yet when it stopped is not counted)")
         for lost in result.lost:
             print(f"  {lost}")
     print(f"  {result.mcap}" + (f"\n  {result.rrd}" if result.rrd else ""))

@@ -21,6 +21,7 @@ import json
 import os
 import re
 import shutil
+import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -188,10 +189,10 @@ class RunDir:
     def write_summary(self, summary: dict) -> None:
         """Replace run.json atomically (a new file renamed over it: a reader, or a kill, never sees
         half of it)."""
-        tmp = self.summary_file.with_name(f".run.json.{os.getpid()}.tmp")
-        with open(tmp, "x") as f:
+        with tempfile.NamedTemporaryFile("w", dir=self.path, prefix=".run.json.", suffix=".tmp",
+                                         delete=False) as f:  # a new file of a unique name
             f.write(json.dumps(summary, indent=2))
-        os.replace(tmp, self.summary_file)
+        os.replace(f.name, self.summary_file)
 
     def write_config(self, config_yaml: str) -> None:
         self.config_file.parent.mkdir(parents=True, exist_ok=True)
