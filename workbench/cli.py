@@ -159,18 +159,24 @@ def precheck(verb: str, args: list[str]) -> None:
     check_composed(verb, cfg, plain)
 
 
+NOT_A_NAME = re.compile(r"[-+]?[0-9.eE_]+|true|false|null|\[.*\]|\{.*\}", re.IGNORECASE)
+
+
 def composition_error(args: list[str], exc: Exception) -> ConfigError:
     """A ConfigError for an override Hydra refused with a plain ValueError (a group option that is a
     number, ``cell=0``), naming the override (the first group-like one, else the whole line)."""
-    group_like = [a for a in args if "=" in a and "." not in a.split("=", 1)[0]]
+    group_like = [a for a in args if "=" in a and "." not in a.split("=", 1)[0]
+                  and NOT_A_NAME.fullmatch(a.split("=", 1)[1].strip())]
     key = group_like[0].split("=", 1)[0].lstrip("+~") if len(group_like) == 1 else " ".join(args)
     return ConfigError(key, f"{exc}; a config group's option is a name (e.g. cell=gantry)")
 
 
 def check_composed(verb: str, cfg, args: list[str]) -> None:
-    """``precheck``'s checks of a composed config: no ``+key`` a structured node does not define,
-    and `record`'s run settings (``workbench.record.recorder.check_run``)."""
+    """``precheck``'s checks of a composed config: every interpolation resolves, no ``+key`` a
+    structured node does not define, and `record`'s run settings (``workbench.record.recorder.check_run``)."""
     from omegaconf import OmegaConf
+
+    OmegaConf.to_container(cfg, resolve=True)  # `x='${nope}'`: its error now, not in a worker
 
     for arg in args:
         if arg.startswith("+") and not arg.startswith("++"):

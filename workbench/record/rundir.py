@@ -126,6 +126,16 @@ class RunDir:
     def discarded(self) -> Path:
         return self.path / "discarded"
 
+    @staticmethod
+    def fresh_recordings(folder: Path) -> Path:
+        """``folder`` (an evaluation's executions/ or closed_loop/), made if needed and emptied of a
+        previous evaluation's recordings (``*.mcap``, ``*.rrd``): recordings are created, never
+        written over, so a new evaluation removes the old one's first."""
+        folder.mkdir(parents=True, exist_ok=True)
+        for old in [*folder.glob("*.mcap"), *folder.glob("*.rrd")]:
+            old.unlink()
+        return folder
+
     def demo_stem(self, demo: int) -> Path:
         """``demo_NNN`` (add .mcap / .rrd)."""
         return self.path / f"demo_{demo:03d}"

@@ -172,8 +172,7 @@ def run_closed_loop(run_dir, cfg, models: dict, n_seeds: int) -> dict:
                           "in this run taught")
     lengths = load_lengths(RunDir(run_dir).models)
     generated = skill_sequences({s: models[s] for s in skills}, lengths, cfg.learn.generate)
-    out_dir = RunDir(run_dir).closed_loop
-    out_dir.mkdir(parents=True, exist_ok=True)
+    out_dir = RunDir.fresh_recordings(RunDir(run_dir).closed_loop)  # a new evaluation's recordings
     out = {"part": name, "skills": skills, "generated": generated, "runs": [], "success_rate": 0.0}
     try:
         bindings, as_generated, finetuned = bound_scripts(generated, taught_script(loop_config(cfg)),

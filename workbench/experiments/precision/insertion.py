@@ -80,13 +80,13 @@ def run_study(run_dir: Path, job) -> list[dict]:
         raise ConfigError("evaluate.stiffness_methods", f"got {unknown}, expected some of {', '.join(METHODS)}")
     depth = float(cfg.precision.insert_depth)
     out_dir = RunDir(run_dir).executions
-    out_dir.mkdir(parents=True, exist_ok=True)
     unknown = [a for a in ev.attitudes if a not in ev.attitude_settings]
     if unknown:
         raise ConfigError("evaluate.attitudes", f"got {unknown}, expected names of evaluate.attitude_settings: "
                           f"{', '.join(ev.attitude_settings)}")
     plan = [(name, list(ev.attitude_settings[name]), method, i) for name in ev.attitudes
             for method in ev.stiffness_methods for i in range(int(ev.executions))]
+    RunDir.fresh_recordings(out_dir)  # the settings are checked: a new evaluation's recordings
     takes = []
     for name, setting, method, i in plan:
         run_cfg = copy.deepcopy(cfg)  # each run its own method and attitude (runs may record at once)

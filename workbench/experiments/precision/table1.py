@@ -79,8 +79,7 @@ def run_executions(run_dir: Path, job, n: int) -> list[dict]:
     """Execute the learned skill ``n`` times (demo numbers 1000 + i: new start poses), recorded."""
     cfg = structured(OmegaConf.to_container(job, resolve=True))
     cfg.demo.skill = str(RunDir(run_dir).skill)
-    out_dir = RunDir(run_dir).executions
-    out_dir.mkdir(parents=True, exist_ok=True)
+    out_dir = RunDir.fresh_recordings(RunDir(run_dir).executions)  # a new evaluation's recordings
     takes = [Take(cfg, DEMO_OFFSET + i, out_dir / f"exec_{i:02d}", executor_teacher(cfg)) for i in range(n)]
     return [{"run": i, "success": summary["outcome"] == "success", **{
                 k: summary.get(k) for k in ("outcome", "actions", "height_mm", "lateral_um", "start", "mcap")}}
