@@ -21,6 +21,10 @@ class RecordingError(WorkbenchError, ValueError):
     """A recording file is missing, unreadable or lacks what was asked for."""
 
 
+class RecordingExists(RecordingError):
+    """A recording file (or run.json) to be created exists: recordings are never written over."""
+
+
 class DamagedChunk(RecordingError):
     """A chunk of a recording cannot be read (its bytes were damaged): names the file, the chunk's
     byte offset, why, and the topics and sim-time range (s) the summary's chunk index says it held."""

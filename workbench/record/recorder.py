@@ -20,7 +20,7 @@ from tqdm import tqdm
 
 from workbench.cell import Cell
 from workbench.cell.cell import check_physics
-from workbench.errors import ConfigError, DemoFailed
+from workbench.errors import ConfigError, DemoFailed, RecordingExists
 from workbench.parallel import StopRequest, resolve_jobs, run_parallel, stop_between_steps
 from workbench.record.manifest import build_manifest
 from workbench.record.rundir import RunDir, ensure_new
@@ -257,12 +257,21 @@ def record_run(cfg, out_dir: Path, teacher_for) -> dict:
     run_dir = RunDir(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     run = {"experiment": cfg.name, "seed": int(cfg.seed), "demos": []}
-    run_dir.claim_summary(run)  # a RecordingError if another run recorded here
+    ensure_new(run_dir.summary_file)  # another run's folder: refused before anything is recorded
     takes = [Take(cfg, demo, run_dir.demo_stem(demo), teacher_for(demo)) for demo in range(cfg.demos)]
+    claimed = []
+
+    def save() -> None:
+        """run.json: created exclusively by the first write (as a demo ends), then replaced."""
+        if claimed:
+            run_dir.write_summary(run)
+        else:
+            run_dir.claim_summary(run)
+            claimed.append(True)
 
     def done(i: int, summary: dict) -> None:
         run["demos"] = sorted([*run["demos"], summary], key=lambda d: d["demo"])
-        run_dir.write_summary(run)
+        save()
 
     try:
         record_takes(takes, int(cfg.jobs), f"record {cfg.name}", "demo", done)
@@ -271,6 +280,10 @@ def record_run(cfg, out_dir: Path, teacher_for) -> dict:
         if not isinstance(exc, KeyboardInterrupt):  # where: the first note ("in demo 2 ...")
             where = getattr(exc, "__notes__", [])[:1]
             run["error"] = f"{type(exc).__name__}: {exc}" + "".join(f" ({n})" for n in where)
-        run_dir.write_summary(run)
+        if claimed or not isinstance(exc, RecordingExists):  # not over another run's files
+            try:
+                save()
+            except RecordingExists:  # another run's run.json appeared: it is left as it is
+                pass
         raise
     return run

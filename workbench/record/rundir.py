@@ -27,7 +27,7 @@ from pathlib import Path
 
 import yaml
 
-from workbench.errors import RecordingError
+from workbench.errors import RecordingError, RecordingExists
 
 DEMO_FILE = re.compile(r"demo_(\d+)")  # demo_NNN (.mcap / .rrd): ``demo_stem``'s names
 
@@ -50,8 +50,8 @@ def claim_dir(path) -> str:
     raise RecordingError(f"{base}: 10,000 run folders of this name exist; choose another out_dir")
 
 
-def _exists(path) -> RecordingError:
-    return RecordingError(f"{path}: exists; a recording is never written over (another run in this "
+def _exists(path) -> RecordingExists:
+    return RecordingExists(f"{path}: exists; a recording is never written over (another run in this "
                           f"folder?); record into a new folder")
 
 
