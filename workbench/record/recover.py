@@ -130,7 +130,7 @@ def _salvage(buf) -> _Salvage:
                 out.metadata = dict(record.metadata)
             elif isinstance(record, Attachment) and record.name == "config.yaml":
                 out.config_yaml = record.data.decode(errors="replace")
-            if isinstance(record, MessageIndex) and out.damaged and out.damaged[-1][0].end >= piece.end:
+            elif isinstance(record, MessageIndex) and out.damaged and out.damaged[-1][0].end >= piece.end:
                 out.damaged[-1][1].append(record)  # the index of the damaged chunk it follows
     return out
 
