@@ -69,8 +69,13 @@ def _chunk_header(buf, offset: int) -> tuple[Chunk, int]:
     length = _u64(buf, offset + 1)
     end = offset + HEAD + length
     if end > len(buf):
+        times = None  # a torn chunk's header still tells the time range it held
+        if offset + HEAD + 16 <= len(buf):
+            start, stop = struct.unpack_from("<QQ", buf, offset + HEAD)
+            times = Chunk(compression="", data=b"", message_end_time=stop, message_start_time=start,
+                          uncompressed_crc=0, uncompressed_size=0)
         raise ChunkDamaged(offset, f"its length ({length} bytes) runs past the end of the file "
-                                   f"({len(buf) - offset - HEAD} bytes follow): torn")
+                                   f"({len(buf) - offset - HEAD} bytes follow): torn", times)
     if length < CHUNK_FIXED:
         raise ChunkDamaged(offset, f"its length ({length} bytes) is too short for a chunk")
     # start, end, uncompressed size and CRC, then the compression name and the data, each length-prefixed
