@@ -70,6 +70,6 @@ def test_records_started_at_once_into_one_folder_name_each_get_their_own(tmp_pat
         assert sorted(p.name for p in run.glob("demo_*")) == ["demo_000.mcap", "demo_000.rrd"]
         with Recording.open(run / "demo_000.mcap") as rec:
             assert rec.manifest["seed"] == str(summary["seed"])
-            assert rec.events()[0]["seed"] == summary["seed"]
+            assert rec.event_list()[0]["seed"] == summary["seed"]
         found.append(summary["seed"])
     assert sorted(found) == list(seeds)
