@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import dataclasses
 import difflib
+import errno
 import importlib
 import os
 import re
@@ -173,6 +174,8 @@ def user_error(exc: BaseException, verb: str, positional: str | None) -> str | N
 
     if isinstance(exc, WorkbenchError):
         return str(exc)
+    if isinstance(exc, OSError) and exc.errno in (errno.ENOSPC, errno.EDQUOT):  # e.g. Hydra's own files
+        return f"{exc.filename or 'a file'}: {exc.strerror}; free some space and run it again"
     if isinstance(exc, MissingConfigException) and exc.options and exc.missing_cfg_file:
         group, _, name = exc.missing_cfg_file.rpartition("/")
         return (f"{group}={name}: no such option; one of {', '.join(exc.options)}"

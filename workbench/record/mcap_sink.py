@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import errno
 import json
 import os
 
@@ -11,17 +12,59 @@ from mcap_protobuf.schema import build_file_descriptor_set
 from workbench.record.topics import spec_for
 
 
+DISK_FULL_AFTER = "WORKBENCH_DISK_FULL_AFTER"  # test hook: bytes the MCAP files of a process may take
+
+
+class _DiskBudget:
+    """The fault-injection hook of the full-disk tests: with ``WORKBENCH_DISK_FULL_AFTER=N`` in the
+    environment, the MCAP files a process writes (its writer process's, for a recording) take N
+    bytes in all, then every write raises ``OSError(ENOSPC)`` as a full disk does (after a short
+    write). Unset (always, outside the tests), it costs one comparison per write."""
+
+    def __init__(self):
+        value = os.environ.get(DISK_FULL_AFTER, "")
+        self.left = int(value) if value else None
+
+    def take(self, n: int, path: str) -> int:
+        """How many of ``n`` bytes fit; raises ENOSPC when none does."""
+        if self.left is None:
+            return n
+        if self.left <= 0:
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), path)
+        n = min(n, self.left)
+        self.left -= n
+        return n
+
+
+_budget: _DiskBudget | None = None
+
+
+def _disk_budget() -> _DiskBudget:
+    global _budget
+    if _budget is None:
+        _budget = _DiskBudget()
+    return _budget
+
+
 class _WriteThrough:
     """An unbuffered file for mcap's Writer: every finished chunk reaches the OS at once, so a
-    killed process leaves every complete chunk on disk for `workbench recover`."""
+    killed process leaves every complete chunk on disk for `workbench recover`; ``close`` syncs it
+    to the disk (a power loss keeps every finalized file). An OSError names the file."""
 
     def __init__(self, path):
+        self.path = str(path)
         self._f = open(path, "wb", buffering=0)
+        self._budget = _disk_budget()
 
     def write(self, data) -> int:
         view = memoryview(data)
-        while view:
-            view = view[self._f.write(view):]
+        try:
+            while view:
+                view = view[self._f.write(view[:self._budget.take(len(view), self.path)]):]
+        except OSError as exc:
+            if exc.filename is None:
+                exc.filename = self.path
+            raise
         return len(data)
 
     def tell(self) -> int:
@@ -32,6 +75,10 @@ class _WriteThrough:
 
     def close(self) -> None:
         os.fsync(self._f.fileno())
+        self._f.close()
+
+    def abandon(self) -> None:
+        """Close without another write: what reached the file stays as it is."""
         self._f.close()
 
 
@@ -73,3 +120,10 @@ class McapSink:
         if not self._closed:
             self._closed = True
             self.writer.finish()
+            self._stream.close()
+
+    def abandon(self) -> None:
+        """Stop writing (a full disk): the file keeps its complete chunks, for `workbench recover`."""
+        if not self._closed:
+            self._closed = True
+            self._stream.abandon()

@@ -204,7 +204,9 @@ def _record_take(take: Take, stop: StopRequest) -> dict:
     """One take in a worker process, through the worker's writer process (started with its first
     take, shut down when the worker exits)."""
     global _worker_writer
-    if _worker_writer is None or not _worker_writer.proc.is_alive():
+    if _worker_writer is None or not _worker_writer.proc.is_alive() or _worker_writer.failure is not None:
+        if _worker_writer is not None:
+            _worker_writer.shutdown()
         _worker_writer = Writer(take.cfg.record.queue_size)
         multiprocessing.util.Finalize(_worker_writer, _worker_writer.shutdown, exitpriority=10)
     return record_demo(take.cfg, take.demo, take.stem, _worker_writer, take.teacher, stop=stop)
@@ -268,6 +270,9 @@ def record_run(cfg, out_dir: Path, teacher_for) -> dict:
         if not isinstance(exc, KeyboardInterrupt):  # where: the first note ("in demo 2 ...")
             where = getattr(exc, "__notes__", [])[:1]
             run["error"] = f"{type(exc).__name__}: {exc}" + "".join(f" ({n})" for n in where)
-        run_dir.write_summary(run)
+        try:
+            run_dir.write_summary(run)
+        except OSError as write_error:  # a full disk: run.json keeps the demonstrations it listed
+            exc.add_note(f"run.json was not updated ({write_error})")
         raise
     return run

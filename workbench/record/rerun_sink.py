@@ -10,6 +10,9 @@ instead of one ``log`` call (and one chunk) per sample; everything else is logge
 
 from __future__ import annotations
 
+import errno
+import os
+import shutil
 import time
 from typing import Iterable
 
@@ -179,8 +182,32 @@ class RerunSink:
         kind.to_rerun(self.log, topic, payload, first)
 
     def close(self) -> None:
+        """Send what waits, write the file to its end and sync it to the disk. Rerun writes the file
+        in a thread of its own, which stops on a write error (a full disk) and logs it on stderr;
+        its flush then fails: that is an OSError here (ENOSPC when the disk has no room left)."""
         if not self._closed:
             self._closed = True
             self.log.flush()
-            self.rec.flush()
+            try:
+                self.rec.flush()
+            except RuntimeError as exc:  # "File-writer thread shut down prematurely"
+                self.abandon()
+                raise self._write_error(exc) from None
             self.rec.disconnect()
+            with open(self.path, "rb") as f:
+                os.fsync(f.fileno())
+
+    def _write_error(self, exc: RuntimeError) -> OSError:
+        usage = shutil.disk_usage(os.path.dirname(os.path.abspath(self.path)))
+        code = errno.ENOSPC if usage.free < self.ROOM else errno.EIO
+        return OSError(code, f"{os.strerror(code)} (Rerun's file writer stopped: {exc})", self.path)
+
+    ROOM = 1 << 20  # bytes: less free space than this after a failed write means the disk was full
+
+    def abandon(self) -> None:
+        """Stop writing (a full disk): `workbench recover` rebuilds the file from the .mcap."""
+        self._closed = True
+        try:
+            self.rec.disconnect()
+        except RuntimeError:
+            pass

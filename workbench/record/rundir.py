@@ -18,6 +18,7 @@ A sweep folder holds Hydra's ``multirun.yaml`` and one such run per job (``0/``,
 from __future__ import annotations
 
 import json
+import os
 import re
 import shutil
 from dataclasses import dataclass
@@ -142,7 +143,14 @@ class RunDir:
             raise RecordingError(f"{self.summary_file}: unreadable run summary ({exc})") from None
 
     def write_summary(self, summary: dict) -> None:
-        self.summary_file.write_text(json.dumps(summary, indent=2))
+        """Replace run.json at once (a new file renamed over it): a kill or a full disk mid-write
+        leaves the previous run.json whole."""
+        tmp = self.summary_file.with_name(f".{self.summary_file.name}.{os.getpid()}.tmp")
+        try:
+            tmp.write_text(json.dumps(summary, indent=2))
+            os.replace(tmp, self.summary_file)
+        finally:
+            tmp.unlink(missing_ok=True)
 
     def write_config(self, config_yaml: str) -> None:
         self.config_file.parent.mkdir(parents=True, exist_ok=True)

@@ -5,16 +5,20 @@ Kept apart from the recorder so the spawned child imports only what writing need
 
 from __future__ import annotations
 
+import errno
 import multiprocessing as mp
+import multiprocessing.connection as mp_connection
 import queue
 import signal
 import threading
 import traceback
 from contextlib import contextmanager
+from pathlib import Path
 
 import cv2
 import numpy as np
 
+from workbench.errors import RecordingError
 from workbench.record.mcap_sink import McapSink
 from workbench.record.rerun_sink import RerunSink
 
@@ -49,16 +53,18 @@ def _drain(conn, inbox: queue.Queue) -> None:
             return
 
 
-def _writer_main(conn, outbox, queue_size: int) -> None:
+def _writer_main(conn, replies, queue_size: int) -> None:
     """The writer process: opens sinks, encodes images, writes samples, closes on request.
 
     It ignores SIGINT/SIGTERM (the parent decides when a recording ends) and closes its files
-    cleanly if the parent dies (its end of the pipe then reads EOF)."""
+    cleanly if the parent dies (its end of the pipe then reads EOF). A file that cannot be written
+    (a full disk) is abandoned as it is, its complete chunks kept for `workbench recover`, and the
+    error goes to the parent with the file's name."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
     inbox: queue.Queue = queue.Queue(maxsize=queue_size)  # full -> the pipe fills -> the sim waits
     threading.Thread(target=_drain, args=(conn, inbox), daemon=True).start()
-    outbox.put(("ready", None))
+    replies.send(("ready", None))
     sinks: list = []
     while True:
         msg = inbox.get()
@@ -76,49 +82,69 @@ def _writer_main(conn, outbox, queue_size: int) -> None:
                 for sink in sinks:
                     sink.close()
                 sinks = []
-                outbox.put(("closed", None))
+                replies.send(("closed", None))
             elif msg[0] == "exit":
                 return
+        except OSError as exc:  # the disk is full or gone: finishing would only tear the file's end
+            for sink in sinks:
+                sink.abandon()
+            sinks = []
+            replies.send(("oserror", {"errno": exc.errno, "strerror": exc.strerror or str(exc),
+                                      "filename": exc.filename, "traceback": traceback.format_exc()}))
         except BaseException:  # noqa: BLE001 - reported to the parent, which raises it
             for sink in sinks:
                 try:
                     sink.close()
                 except BaseException:  # noqa: BLE001
-                    pass
+                    sink.abandon()
             sinks = []
-            outbox.put(("error", traceback.format_exc()))
+            replies.send(("error", traceback.format_exc()))
 
 
 class Writer:
     """Feeds the sinks from a separate process, so encoding and writing run beside the
     simulation instead of competing with it for the GIL. Samples go over a pipe in batches,
     sent from the simulation thread itself: a queue's feeder thread would contend for the GIL
-    with PyBullet calls that hold it (measured: ~10 % of the loop)."""
+    with PyBullet calls that hold it (measured: ~10 % of the loop). The writer's replies come
+    back over a second pipe, waited on together with the process's sentinel, so a writer that
+    dies is noticed at once (the next batch, or any wait) and never waited for.
+
+    A failure (the writer died, a file could not be written) is a ``RecordingError`` naming the
+    writer and the files' folder; it is kept, later samples are dropped and ``close_files``
+    raises it again, so a demonstration's own clean-up cannot hide it."""
 
     MAX_BACKLOG = 256  # batches held back while the writer starts (~4 s of simulation, ~20 MB)
 
     def __init__(self, queue_size: int, batch: int = 64):
         ctx = mp.get_context("spawn")
         receiver, self.conn = ctx.Pipe(duplex=False)
-        self.outbox = ctx.Queue()
-        self.proc = ctx.Process(target=_writer_main, args=(receiver, self.outbox, queue_size), daemon=True,
+        self.replies, sender = ctx.Pipe(duplex=False)
+        self.proc = ctx.Process(target=_writer_main, args=(receiver, sender, queue_size), daemon=True,
                                 name="workbench-writer")
         with _spawn_start_method():
             self.proc.start()
         receiver.close()  # the child holds the only read end: its EOF means we are gone
+        sender.close()  # ... and the only write end of the replies: their EOF means it is gone
         self.batch_size, self.batch = batch, []
         # until the child has started (~1 s of imports) messages wait here, so the simulation
         # does not stall on a full pipe
         self.ready, self.backlog = False, []
+        self.files: list[str] = []  # the files of the last open
+        self.failure: RecordingError | None = None
 
     def open(self, sink_specs: list[dict]) -> None:
+        self.files = [str(spec["path"]) for spec in sink_specs]
         self._send(("open", sink_specs))
 
     def _send(self, msg) -> None:
+        if self.failure is not None:
+            raise self.failure
         if not self.ready:
             self.backlog.append(msg)
             self._check()
             if not self.ready and len(self.backlog) < self.MAX_BACKLOG:
+                if not self.proc.is_alive():
+                    self._fail(self._died())
                 return
             self.wait_ready()
             msg = None
@@ -128,21 +154,49 @@ class Writer:
             self.backlog = []
         except (BrokenPipeError, ConnectionResetError, OSError):
             self._check()
-            raise RuntimeError(f"the recording writer died (exit code {self.proc.exitcode})") from None
+            self._fail(self._died())
+
+    def _fail(self, error: "RecordingError"):
+        self.failure = error
+        raise error
+
+    def _where(self) -> str:
+        if not self.files:
+            return "before any file was opened"
+        names = ", ".join(Path(f).name for f in self.files)
+        return f"in {Path(self.files[0]).parent} ({names})"
+
+    def _recover_hint(self) -> str:
+        mcaps = [f for f in self.files if f.endswith(".mcap")]
+        return (f"; `workbench recover {mcaps[0]}` rebuilds it with every complete chunk" if mcaps else "")
+
+    def _died(self) -> "RecordingError":
+        self.proc.join(timeout=1.0)
+        code = self.proc.exitcode
+        how = (f"killed by {signal.Signals(-code).name}" if code is not None and code < 0 else
+               f"exit code {code}" if code is not None else "its pipe closed")
+        return RecordingError(f"the recording writer process (pid {self.proc.pid}) died ({how}) "
+                              f"{self._where()}{self._recover_hint()}")
+
+    def _wait(self, kind: str) -> None:
+        """Handle the writer's replies until one of ``kind``; a dead writer raises."""
+        while True:
+            if self.failure is not None:
+                raise self.failure
+            ready = mp_connection.wait([self.replies, self.proc.sentinel])
+            if self.replies in ready:
+                if self._receive() == kind:
+                    return
+            elif not self.replies.poll():  # the sentinel alone: it died, and said nothing more
+                self._fail(self._died())
 
     def wait_ready(self) -> None:
-        while not self.ready:
-            try:
-                self._handle(*self.outbox.get(timeout=1.0))
-            except queue.Empty:
-                self._check_alive()
-
-    def _check_alive(self) -> None:
-        if not self.proc.is_alive():
-            self._check()
-            raise RuntimeError(f"the recording writer died (exit code {self.proc.exitcode})")
+        if not self.ready:
+            self._wait("ready")
 
     def put(self, topic: str, t_ns: int, step: int, payload) -> None:
+        if self.failure is not None:
+            return  # the demonstration is ending on its error: close_files raises it again
         self.batch.append((topic, t_ns, step, payload))
         if len(self.batch) >= self.batch_size:
             self.flush()
@@ -154,40 +208,48 @@ class Writer:
         self._check()
 
     def _check(self) -> None:
-        while True:
-            try:
-                self._handle(*self.outbox.get_nowait())
-            except queue.Empty:
-                return
+        while self.failure is None and self.replies.poll():
+            self._receive()
 
-    def _handle(self, kind: str, detail) -> str:
+    def _receive(self) -> str:
+        try:
+            kind, detail = self.replies.recv()
+        except (EOFError, OSError):
+            self._fail(self._died())
         if kind == "error":
             raise RuntimeError(f"the recording writer failed:\n{detail}")
+        if kind == "oserror":
+            self._fail(self._write_failed(detail))
         if kind == "ready":
             self.ready = True
         return kind
 
+    def _write_failed(self, detail: dict) -> "RecordingError":
+        full = detail["errno"] in (errno.ENOSPC, errno.EDQUOT)
+        what = "the disk is full" if full else "a file could not be written"
+        name = Path(detail["filename"]).name if detail["filename"] else "a file"
+        return RecordingError(f"{what} {self._where()}: {detail['strerror']} writing {name}; the recording "
+                              f"stopped, the demonstrations finished before are complete{self._recover_hint()} "
+                              f"once there is space")
+
     def close_files(self) -> None:
         """Write what is buffered and finalize the files; returns once they are complete."""
+        if self.failure is not None:
+            raise self.failure
         self.flush()
         self.wait_ready()  # a demo shorter than the writer's start-up: its backlog goes with the close
         self._send(("close",))
-        while True:
-            try:
-                if self._handle(*self.outbox.get(timeout=1.0)) == "closed":
-                    return
-            except queue.Empty:
-                self._check_alive()
+        self._wait("closed")
 
     def shutdown(self) -> None:
         if self.proc.is_alive():
             try:
-                self.wait_ready()
-                self._send(("exit",))
-            except (OSError, RuntimeError):
+                self.conn.send(("exit",))  # after what it was sent (a dead pipe: it is gone already)
+            except OSError:
                 pass
             self.proc.join(timeout=30)
         self.conn.close()
+        self.replies.close()
 
     def __enter__(self):
         return self
