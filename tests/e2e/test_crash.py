@@ -5,13 +5,13 @@ import json
 import os
 import signal
 import subprocess
-import time
 
 import psutil
 import pytest
 import rerun as rr
 
 from tests.conftest import VENV_BIN
+from tests.waiting import exited, wait_until
 from workbench.errors import RecordingError
 from workbench.record.reader import Recording
 
@@ -26,12 +26,12 @@ def _start(tmp_path, *overrides, demos: int = 2, jobs: int = 1):
                              f"hydra.run.dir={run_dir}", *overrides], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, start_new_session=True)
     mcaps = [run_dir / f"demo_{i:03d}.mcap" for i in range(jobs)]
-    deadline = time.time() + 180
-    while not all(m.exists() and m.stat().st_size > 300_000 for m in mcaps):
-        assert proc.poll() is None, proc.communicate()
-        assert time.time() < deadline, "the recording did not start"
-        time.sleep(0.2)
+    wait_until(lambda: all(_size(m) > 300_000 for m in mcaps), 180, "the recording's start", failing=lambda: exited(proc))
     return proc, mcaps[0]
+
+
+def _size(path) -> int:
+    return path.stat().st_size if path.exists() else 0
 
 
 def _check_interrupted(mcap) -> None:
@@ -99,7 +99,8 @@ def _last_step(rec) -> int:
 
 def test_sigkill_then_recover(tmp_path):
     proc, mcap = _start(tmp_path, "record.chunk_size=65536")
-    time.sleep(1.0)
+    size = _size(mcap)
+    wait_until(lambda: _size(mcap) >= size + 4 * 65536, 120, "four more chunks", failing=lambda: exited(proc))
     os.killpg(proc.pid, signal.SIGKILL)  # recorder and writer process alike
     proc.wait(timeout=30)
     with pytest.raises(RecordingError, match="workbench recover"):

@@ -10,9 +10,10 @@ import pty
 import select
 import signal
 import socket
+import re
 import subprocess
+import termios
 import threading
-import time
 import urllib.request
 
 import pytest
@@ -21,6 +22,7 @@ import rerun as rr
 from tests.conftest import VENV_BIN
 from tests.helpers import run_keys, teleop_config
 from tests.record.foxglove_checks import foxglove_problems
+from tests.waiting import wait_until
 from workbench.apps.teleop import teleop_kit
 from workbench.experiments.amp_hmm import parse_file
 from workbench.experiments.amp_hmm.segment import segments as amp_segments
@@ -82,41 +84,62 @@ def test_two_console_demonstrations_learn_a_skill(tmp_path):
         ("pose alignment", "image_feature_guided", ["m1"], 2), ("compliant insertion", "force_constrained", ["m1"], 2)]
 
 
+ESCAPES = re.compile(rb"\x1b(\[[0-?]*[ -/]*[@-~]|[@-Z\\-_])")  # ANSI CSI sequences and 2-byte escapes
+
+
 class Terminal:
     """The master side of a pty, drained all the time (a full pty would block the console); it
-    keeps the last TAIL bytes the console wrote."""
+    keeps the last TAIL bytes the console wrote and tells waiters each time more came."""
 
     TAIL = 1 << 16
 
     def __init__(self, fd: int):
         self.fd, self.tail = fd, b""
+        self.more = threading.Condition()
         threading.Thread(target=self._drain, daemon=True).start()
 
     def _drain(self) -> None:
         while True:
             try:
                 if select.select([self.fd], [], [], 0.2)[0]:
-                    self.tail = (self.tail + os.read(self.fd, 65536))[-self.TAIL:]
+                    data = os.read(self.fd, 65536)
+                    with self.more:
+                        self.tail = (self.tail + data)[-self.TAIL:]
+                        self.more.notify_all()
             except OSError:  # the console closed the terminal
                 return
 
+    def shows(self, needle: bytes) -> bool:
+        """The console wrote ``needle`` (its styles and cursor moves aside)."""
+        return needle in self.tail or needle in ESCAPES.sub(b"", self.tail)
+
     def wait_for(self, needle: bytes, seconds: float) -> None:
-        deadline = time.time() + seconds
-        while needle not in self.tail:
-            assert time.time() < deadline, f"the console never showed {needle!r}; it showed: {self.tail[-800:]!r}"
-            time.sleep(0.2)
+        with self.more:
+            shown = self.more.wait_for(lambda: self.shows(needle), timeout=seconds)
+        assert shown, f"the console never showed {needle!r}; it showed: {self.tail[-800:]!r}"
+
+    def raw(self) -> bool:
+        """The console's terminal is in raw mode (no line editing): what it is sent now is read
+        key by key (the master reports the terminal's modes)."""
+        return not termios.tcgetattr(self.fd)[3] & termios.ICANON
 
 
 def _exit_code(pid: int, seconds: float = 60) -> int:
     """The child's exit code; killed if it has not exited within ``seconds``."""
-    deadline = time.time() + seconds
-    while time.time() < deadline:
-        done, status = os.waitpid(pid, os.WNOHANG)
+    status: list[int] = []
+
+    def exited() -> bool:
+        done, code = os.waitpid(pid, os.WNOHANG)
         if done:
-            return os.waitstatus_to_exitcode(status)
-        time.sleep(0.2)
-    os.kill(pid, signal.SIGKILL)
-    return os.waitstatus_to_exitcode(os.waitpid(pid, 0)[1])
+            status.append(code)
+        return bool(done)
+
+    try:
+        wait_until(exited, seconds, "the console's exit")
+    except AssertionError:
+        os.kill(pid, signal.SIGKILL)
+        status.append(os.waitpid(pid, 0)[1])
+    return os.waitstatus_to_exitcode(status[0])
 
 
 @pytest.mark.parametrize("stop", ["ctrl+c", "SIGTERM"])
@@ -130,16 +153,12 @@ def test_console_in_a_real_terminal_keeps_the_demonstration_when_stopped(tmp_pat
     terminal = Terminal(fd)
     try:
         terminal.wait_for(b"press n", 120)
-        time.sleep(1.0)  # the console's input thread reads the terminal in raw mode by now
+        wait_until(terminal.raw, 60, "the console's terminal in raw mode")
         os.write(fd, b"n")
-        deadline = time.time() + 120
-        while not (run_dir / "demo_000.mcap").exists():
-            assert time.time() < deadline, "the demonstration did not start"
-            time.sleep(0.2)
-        for key in (b"5", b"6", b"\x1b[B", b"\x1b[B", b"\x1b[D"):  # m, f; down, down (axis z); left (jog)
-            os.write(fd, key)
-            time.sleep(0.3)
-        time.sleep(2.0)
+        wait_until((run_dir / "demo_000.mcap").exists, 120, "the demonstration's file")
+        terminal.wait_for(b"recording demonstration 0", 60)
+        os.write(fd, b"56\x1b[B\x1b[B\x1b[D")  # m, f; down, down (axis z); left (the jog)
+        terminal.wait_for(b"operations 1", 120)  # the jog ran and its state was recorded
         if stop == "ctrl+c":
             os.write(fd, b"\x03")
         else:
@@ -171,13 +190,18 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
-def _wait_until_still(path, seconds: float = 60) -> None:
-    """Until the file has stopped growing for 2 s."""
-    deadline, last, still = time.time() + seconds, -1, 0
-    while still < 4 and time.time() < deadline:
-        size = path.stat().st_size if path.exists() else -1
-        still, last = (still + 1 if size == last and size > 0 else 0), size
-        time.sleep(0.5)
+DEMO_0 = "teleop_precision-seed0-demo0"
+
+
+def _last_step(rrd) -> int | None:
+    """The last step demonstration 0's recording in an .rrd holds so far (None while it cannot be
+    read yet)."""
+    try:
+        reader = rr.chunk.RrdReader(rrd)
+        demo = next(r for r in reader.recordings() if r.recording_id == DEMO_0)
+        return int(reader.stream(store=demo).collect().reader(index="step").to_pandas()["step"].max())
+    except Exception:  # noqa: BLE001 - a file still being written
+        return None
 
 
 @pytest.mark.filterwarnings("ignore:RRD file has no footer")  # what the CLI's --save writes
@@ -198,7 +222,8 @@ def test_live_view_serves_the_web_viewer_and_streams_each_demonstration(tmp_path
             for key in ["n", "5", "6", "down", "down", "left", "enter", "q"]:
                 session.put(key)
             session.run()
-        _wait_until_still(saved)
+        last = _last_step(tmp_path / "run" / "demo_000.rrd")
+        wait_until(lambda: _last_step(saved) == last, 60, f"the viewer's saved stream up to step {last}", poll=0.5)
         view.close()  # the stream ends first: a viewer still connected to it may not stop on SIGINT
         os.killpg(viewer.pid, signal.SIGINT)  # the viewer saves its file and exits
         try:
@@ -212,7 +237,7 @@ def test_live_view_serves_the_web_viewer_and_streams_each_demonstration(tmp_path
         view.close()
     assert saved.is_file(), err.decode()[-1500:]
     reader = rr.chunk.RrdReader(saved)
-    demo = next(r for r in reader.recordings() if r.recording_id == "teleop_precision-seed0-demo0")
+    demo = next(r for r in reader.recordings() if r.recording_id == DEMO_0)
     live = reader.stream(store=demo).collect().reader(index="step").to_pandas()
     recorded = rr.chunk.RrdReader(tmp_path / "run" / "demo_000.rrd").stream().collect().reader(index="step").to_pandas()
     for column in ("/teleop/input:TextLog:text", "/demo/state/m:Scalars:scalars", "/wrench/m3/force:Scalars:scalars"):

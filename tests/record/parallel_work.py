@@ -4,18 +4,22 @@ whole recorder with it)."""
 
 from __future__ import annotations
 
-import time
 from pathlib import Path
 
+from tests.waiting import wait_until
 from workbench.errors import ConfigError
 
 
-def slow_square(item: int, stop) -> int:
-    """item², the smaller items later (so units end out of order); item 3 is a ConfigError."""
+def square(unit: tuple[int, Path, int | None], stop) -> int:
+    """item² of a unit (item, marks, after): it leaves the mark ``marks/<item>`` as it ends, once
+    the mark of item ``after`` is there (so units end out of order); item 3 is a ConfigError."""
+    item, marks, after = unit
     if item == 3:
         raise ConfigError("demo.item", "three is refused")
-    time.sleep(0.3 * (4 - item))
+    if after is not None:
+        wait_until(lambda: (marks / str(after)).exists() or stop.signal is not None, 120, f"item {after}'s end")
     stop.check()
+    (marks / str(item)).touch()
     return item * item
 
 

@@ -12,7 +12,7 @@ import pytest
 
 from tests.conftest import VENV_BIN, make_config
 from tests.helpers import config_lines_differing, payload_hashes, run_demos
-from tests.record.parallel_work import slow_square, ticks
+from tests.record.parallel_work import square, ticks
 from workbench.errors import ConfigError
 from workbench.parallel import cores, resolve_jobs, run_parallel
 from workbench.record.reader import Recording
@@ -80,10 +80,11 @@ def test_jobs_resolve_to_the_cores_and_refuse_a_negative_count():
         resolve_jobs(-1)
 
 
-def test_results_come_in_item_order_and_a_units_own_error_comes_back():
+def test_results_come_in_item_order_and_a_units_own_error_comes_back(tmp_path):
     ended = []
-    assert run_parallel(slow_square, [0, 1, 2], 2, "squares", done=lambda i, r: ended.append(i)) == [0, 1, 4]
-    assert sorted(ended) == [0, 1, 2]
+    units = [(0, tmp_path, 1), (1, tmp_path, None), (2, tmp_path, None)]  # 0 ends after 1
+    assert run_parallel(square, units, 2, "squares", done=lambda i, r: ended.append(i)) == [0, 1, 4]
+    assert ended[0] == 1 and sorted(ended) == [0, 1, 2]
     with pytest.raises(ConfigError, match="^demo.item: three is refused") as info:  # its own type, pickled back
-        run_parallel(slow_square, [3, 0, 1, 2], 2, "squares", label=lambda i: f"item {i}")
+        run_parallel(square, [(i, tmp_path, None) for i in (3, 0, 1, 2)], 2, "squares", label=lambda i: f"item {i}")
     assert info.value.key == "demo.item" and info.value.__notes__[0].startswith("in item 0, run by a worker")

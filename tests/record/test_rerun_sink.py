@@ -3,7 +3,6 @@ and each experiment's, and the AMP plot gained with the first instruction. Fast:
 
 from __future__ import annotations
 
-import time
 from pathlib import Path
 
 import numpy as np
@@ -88,10 +87,10 @@ def _wrench(i: int) -> dict:
 
 def test_scalars_and_transforms_go_in_columns_with_every_row_at_its_time(tmp_path):
     sink = RerunSink(tmp_path / "demo.rrd", "test-columns", [], ["wrist"])
+    sink.log.MAX_ROWS = 64  # several flushes, as a long recording's (on the row count, not the clock)
     n = 300
     for i in range(n):
-        t_ns = i * 2_000_000  # 2 ms steps, written over ~1.2 s of wall time (as a recording writes them)
-        time.sleep(0.004)
+        t_ns = i * 2_000_000  # 2 ms steps
         sink.write("/wrench/wrist", t_ns, i, _wrench(i))
         if i % 5 == 0:
             sink.write("/tf", t_ns, i, [("peg", (0.001 * i, 0.0, 0.1), (0.0, 0.0, 0.0, 1.0))])

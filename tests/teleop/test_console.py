@@ -15,7 +15,7 @@ from tests.record.foxglove_checks import foxglove_problems
 from workbench.apps.teleop import replay, teleop_kit
 from workbench.experiments.precision.segments import segments as skill_segments
 from workbench.record.reader import Recording
-from workbench.teleop.console import REFRESH_S, TeleopConsole
+from workbench.teleop.console import HelpScreen, TeleopConsole
 from workbench.teleop.session import TeleopSession
 
 # a short seed 001 demonstration: image feature attention, one jog of m1 in x; force attention, one
@@ -49,12 +49,17 @@ def console_demo(tmp_path_factory):
                 shown[f"{i}:{key}"] = "\n".join(text(w) for w in ("#axes", "#attention", "#demo", "#message"))
                 if i == HELP_AT:
                     await pilot.press("question_mark")
-                    await pilot.pause(REFRESH_S * 3)  # the panels refresh behind it
+                    for _ in range(1000):  # pushed once the key is handled
+                        if isinstance(app.screen, HelpScreen):
+                            break
+                        await pilot.pause()
+                    app.refresh_status()  # what the timer does: the panels refresh behind the help
+                    await pilot.pause()
                     shown["help"] = str(app.screen.query_one("#help").render())
                     await pilot.press("escape")
                     await pilot.pause()
                     shown["after help"] = type(app.screen).__name__
-            await asyncio.to_thread(worker.join, 60)
+            await asyncio.to_thread(worker.join, 300)  # the session ends on q
 
     try:
         asyncio.run(drive())

@@ -249,22 +249,25 @@ def record_takes(takes: Sequence[Take], jobs: int, desc: str, unit: str = "demo"
     return out
 
 
-def record_run(cfg, out_dir: Path, teacher_for) -> dict:
+def record_run(cfg, out_dir: Path, teacher_for, done: Callable[[int, dict], None] | None = None) -> dict:
     """Record ``cfg.demos`` demonstrations into ``out_dir`` (``cfg.jobs`` at a time); writes
     ``run.json`` as each ends (its demos in demo order, the same as a serial run's).
-    ``teacher_for(demo)``: the (cell config, teacher factory) of demonstration ``demo``."""
+    ``teacher_for(demo)``: the (cell config, teacher factory) of demonstration ``demo``;
+    ``done(i, summary)``: called after run.json lists take i (bench/soak.py measures there)."""
     check_run(cfg)
     run_dir = RunDir(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     run = {"experiment": cfg.name, "seed": int(cfg.seed), "demos": []}
     takes = [Take(cfg, demo, run_dir.demo_stem(demo), teacher_for(demo)) for demo in range(cfg.demos)]
 
-    def done(i: int, summary: dict) -> None:
+    def ended(i: int, summary: dict) -> None:
         run["demos"] = sorted([*run["demos"], summary], key=lambda d: d["demo"])
         run_dir.write_summary(run)
+        if done is not None:
+            done(i, summary)
 
     try:
-        record_takes(takes, int(cfg.jobs), f"record {cfg.name}", "demo", done)
+        record_takes(takes, int(cfg.jobs), f"record {cfg.name}", "demo", ended)
     except BaseException as exc:
         run["interrupted"] = True
         if not isinstance(exc, KeyboardInterrupt):  # where: the first note ("in demo 2 ...")

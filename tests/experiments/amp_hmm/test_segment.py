@@ -2,7 +2,6 @@
 read back with our reader (segments) and Rerun's (text log, motion series, blueprint)."""
 
 import json
-import time
 
 import pytest
 import rerun as rr
@@ -56,24 +55,12 @@ def _executed(script, demo):
     return out
 
 
-def _wait_until_started(writer, timeout=120.0):
-    """Writer.close_files() waits forever if the writer process has not reported ready yet: the
-    held-back messages (and the close) are only sent by a later _send. A demo as short as these
-    finishes before the child has imported, so wait for it here (reported to the lead)."""
-    deadline = time.monotonic() + timeout
-    while not writer.ready:
-        assert time.monotonic() < deadline, "the recording writer did not start"
-        writer.flush()
-        time.sleep(0.05)
-
-
 @pytest.fixture(scope="module")
 def run_dir(tmp_path_factory):
     """Two demos (part03 with /events, gear without: its demo index comes from the file name)."""
     out = tmp_path_factory.mktemp("amp_run")
     demos = []
-    with Writer(queue_size=16) as writer:
-        _wait_until_started(writer)
+    with Writer(queue_size=16) as writer:  # close_files waits for the writer's start
         for demo, text in enumerate((PART03, GEAR)):
             stem = out / f"demo_{demo:03d}"
             script = parse(text, source=f"scripts/demo_{demo:03d}.amp")
