@@ -34,6 +34,12 @@ sys.path.insert(0, str(ROOT))
 from tests.record.kill_checks import check_killed_run, draw_moments, kill_at, record_reference  # noqa: E402
 
 
+def state_of(line: str) -> str:
+    """A file's state in a line of ``check_killed_run``, without its figures."""
+    text = line.split(": ", 1)[-1]
+    return "recovered" if text.startswith("recovered") else text.split(",")[0].split(" (")[0]
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--kills", type=int, default=20)
@@ -57,13 +63,13 @@ def main() -> int:
                 lines, verdict = [str(exc)], "FAILED"
                 failed += 1
             for line in lines:
-                states[line.split(": ", 1)[1].split(",")[0].split(" (")[0]] += 1
+                states[state_of(line)] += 1
             print(f"{i:2d} {verdict:6s} {moment}: {seen}")
             for line in lines:
                 print(f"          {line}")
     print(f"\n{args.kills - failed}/{args.kills} kills left files that open after recover, each a prefix of the "
           f"reference with every complete chunk ({time.monotonic() - t0:.0f} s)")
-    print("file states: " + ", ".join(f"{n} {s}" for s, n in states.most_common()))
+    print("files: " + ", ".join(f"{n} {s}" for s, n in states.most_common()))
     return 1 if failed else 0
 
 

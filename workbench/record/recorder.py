@@ -204,10 +204,9 @@ def _record_take(take: Take, stop: StopRequest) -> dict:
     """One take in a worker process, through the worker's writer process (started with its first
     take, shut down when the worker exits)."""
     global _worker_writer
-    if _worker_writer is None or not _worker_writer.proc.is_alive() or _worker_writer.failure is not None:
-        if _worker_writer is not None:
-            _worker_writer.shutdown()
-        _worker_writer = Writer(take.cfg.record.queue_size)
+    writer = Writer(take.cfg.record.queue_size) if _worker_writer is None else _worker_writer.renewed()
+    if writer is not _worker_writer:
+        _worker_writer = writer
         multiprocessing.util.Finalize(_worker_writer, _worker_writer.shutdown, exitpriority=10)
     return record_demo(take.cfg, take.demo, take.stem, _worker_writer, take.teacher, stop=stop)
 
@@ -230,11 +229,13 @@ def record_takes(takes: Sequence[Take], jobs: int, desc: str, unit: str = "demo"
         return run_parallel(_record_take, takes, jobs, desc, unit, label=lambda i: f"demo {takes[i].demo}",
                             done=done)
     out = []
-    with stop_between_steps() as stop, Writer(takes[0].cfg.record.queue_size) as writer:
+    writer = Writer(takes[0].cfg.record.queue_size)
+    with stop_between_steps() as stop:
         progress = tqdm(takes, desc=desc, unit=unit)
         try:
             for i, take in enumerate(progress):
                 stop.check()
+                writer = writer.renewed()
                 try:
                     summary = record_demo(take.cfg, take.demo, take.stem, writer, take.teacher, progress, stop)
                 except Exception as exc:
@@ -246,6 +247,7 @@ def record_takes(takes: Sequence[Take], jobs: int, desc: str, unit: str = "demo"
             stop.check()
         finally:
             progress.close()
+            writer.shutdown()
     return out
 
 

@@ -194,8 +194,16 @@ class RerunSink:
                 self.abandon()
                 raise self._write_error(exc) from None
             self.rec.disconnect()
+            self._release()
             with open(self.path, "rb") as f:
                 os.fsync(f.fileno())
+
+    def _release(self) -> None:
+        """Free the recording's native stream and its two threads. Rerun 0.41 keeps a dropped
+        stream's threads and buffers until a sweep that only ``rr.init`` runs (measured: ~1.8 MB and
+        2 threads per demonstration left in the writer process, +150 % RSS over 200 demonstrations)."""
+        self.rec = self.log.rec = None  # the last references: the stream is orphaned now
+        rr.bindings.flush_and_cleanup_orphaned_recordings()
 
     def _write_error(self, exc: RuntimeError) -> OSError:
         usage = shutil.disk_usage(os.path.dirname(os.path.abspath(self.path)))
@@ -206,8 +214,11 @@ class RerunSink:
 
     def abandon(self) -> None:
         """Stop writing (a full disk): `workbench recover` rebuilds the file from the .mcap."""
+        if self.rec is None:
+            return
         self._closed = True
         try:
             self.rec.disconnect()
         except RuntimeError:
             pass
+        self._release()

@@ -8,6 +8,7 @@ from __future__ import annotations
 import errno
 import multiprocessing as mp
 import multiprocessing.connection as mp_connection
+import os
 import queue
 import signal
 import threading
@@ -53,6 +54,15 @@ def _drain(conn, inbox: queue.Queue) -> None:
             return
 
 
+def _rss() -> int:
+    """This process's resident memory in bytes (0 where /proc is not there to tell)."""
+    try:
+        with open("/proc/self/statm") as f:
+            return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
+    except (OSError, ValueError, IndexError):
+        return 0
+
+
 def _writer_main(conn, replies, queue_size: int) -> None:
     """The writer process: opens sinks, encodes images, writes samples, closes on request.
 
@@ -82,7 +92,7 @@ def _writer_main(conn, replies, queue_size: int) -> None:
                 for sink in sinks:
                     sink.close()
                 sinks = []
-                replies.send(("closed", None))
+                replies.send(("closed", _rss()))
             elif msg[0] == "exit":
                 return
         except OSError as exc:  # the disk is full or gone: finishing would only tear the file's end
@@ -114,6 +124,7 @@ class Writer:
     raises it again, so a demonstration's own clean-up cannot hide it."""
 
     MAX_BACKLOG = 256  # batches held back while the writer starts (~4 s of simulation, ~20 MB)
+    WEAR = 0.05  # growth of the writer's memory after which ``worn`` says to replace it
 
     def __init__(self, queue_size: int, batch: int = 64):
         ctx = mp.get_context("spawn")
@@ -125,12 +136,13 @@ class Writer:
             self.proc.start()
         receiver.close()  # the child holds the only read end: its EOF means we are gone
         sender.close()  # ... and the only write end of the replies: their EOF means it is gone
-        self.batch_size, self.batch = batch, []
+        self.queue_size, self.batch_size, self.batch = queue_size, batch, []
         # until the child has started (~1 s of imports) messages wait here, so the simulation
         # does not stall on a full pipe
         self.ready, self.backlog = False, []
         self.files: list[str] = []  # the files of the last open
         self.failure: RecordingError | None = None
+        self.rss_first = self.rss = 0  # the writer's resident memory after its first and last close
 
     def open(self, sink_specs: list[dict]) -> None:
         self.files = [str(spec["path"]) for spec in sink_specs]
@@ -222,7 +234,16 @@ class Writer:
             self._fail(self._write_failed(detail))
         if kind == "ready":
             self.ready = True
+        if kind == "closed" and detail:
+            self.rss = detail
+            self.rss_first = self.rss_first or detail
         return kind
+
+    def worn(self) -> bool:
+        """Whether the writer process has grown by more than WEAR since its first file was closed:
+        Rerun 0.41 keeps part of every recording stream it made (a blueprint holds it), ~1 MB per
+        demonstration (bench/soak.py), so a long run replaces its writer between takes."""
+        return bool(self.rss_first) and self.rss > self.rss_first * (1 + self.WEAR)
 
     def _write_failed(self, detail: dict) -> "RecordingError":
         full = detail["errno"] in (errno.ENOSPC, errno.EDQUOT)
@@ -250,6 +271,14 @@ class Writer:
             self.proc.join(timeout=30)
         self.conn.close()
         self.replies.close()
+
+    def renewed(self) -> "Writer":
+        """This writer, or a new one in its place (this one shut down) once it is ``worn`` or
+        failed; between takes. The new one starts beside the next take's simulation."""
+        if not self.worn() and self.failure is None and self.proc.is_alive():
+            return self
+        self.shutdown()
+        return Writer(self.queue_size, self.batch_size)
 
     def __enter__(self):
         return self
