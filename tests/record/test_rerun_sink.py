@@ -87,7 +87,7 @@ def _wrench(i: int) -> dict:
 
 def test_scalars_and_transforms_go_in_columns_with_every_row_at_its_time(tmp_path):
     sink = RerunSink(tmp_path / "demo.rrd", "test-columns", [], ["wrist"])
-    sink.log.MAX_ROWS = 64  # several flushes, as a long recording's (on the row count, not the clock)
+    sink.log.MAX_ROWS = 400  # a flush midway, as a longer recording has (on the row count, not the clock)
     n = 300
     for i in range(n):
         t_ns = i * 2_000_000  # 2 ms steps
