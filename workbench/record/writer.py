@@ -250,8 +250,8 @@ class Writer:
         what = "the disk is full" if full else "a file could not be written"
         name = Path(detail["filename"]).name if detail["filename"] else "a file"
         return RecordingError(f"{what} {self._where()}: {detail['strerror']} writing {name}; the recording "
-                              f"stopped, the demonstrations finished before are complete{self._recover_hint()} "
-                              f"once there is space")
+                              f"stopped, the demonstrations finished before are complete{self._recover_hint()}"
+                              + (" once there is space" if full else ""))
 
     def close_files(self) -> None:
         """Write what is buffered and finalize the files; returns once they are complete."""
