@@ -10,7 +10,17 @@ from dataclasses import MISSING as MISSING_FIELD
 from dataclasses import dataclass, field, fields, is_dataclass, make_dataclass
 from typing import Any, Optional, Sequence, get_type_hints
 
-from omegaconf import MISSING
+from omegaconf import MISSING, OmegaConf
+
+
+@dataclass
+class RestConfig:
+    # a loose part that lies still this long (s) on what it rests on is welded to it, their
+    # contacts left out, until anything else comes within `margin`, a gripper holds it or a
+    # fixture clamps (workbench.cell.rest); 0 = never: every contact stays in the solver
+    after: float = 0.0
+    speed: float = 0.05  # mm/s and deg/s: below both, the part lies still
+    margin: float = 0.2  # mm around the part's bounding box that wakes it
 
 
 @dataclass
@@ -19,6 +29,7 @@ class PhysicsConfig:
     solver_iterations: int = 50
     erp: float = 0.2  # contact / friction error reduction
     gravity: float = 9810.0  # mm/s², pointing -z
+    rest: RestConfig = field(default_factory=RestConfig)  # parts at rest (off by default)
 
 
 @dataclass
@@ -159,6 +170,7 @@ class RecordConfig:
     rates: RatesConfig = field(default_factory=RatesConfig)
     mcap: bool = True
     rerun: bool = True
+    rerun_compact: bool = True  # compact each .rrd when it is closed (`rerun rrd optimize`, ~0.1 s a demo)
     chunk_size: int = 1024 * 1024  # bytes per zstd chunk in the MCAP file
     queue_size: int = 256  # samples buffered for the writer thread
 
@@ -214,7 +226,7 @@ class Config:
     name: str = "pick_insert"  # experiment name: recordings/<name>/, reports/<name>/
     seed: int = 0
     demos: int = 3  # demonstrations per run
-    out_dir: str = "recordings"
+    recordings_dir: str = "recordings"  # runs go to <recordings_dir>/<name>/<time>/ (was out_dir)
     # demonstrations recorded at once, each in its own process with its own writer, with the files
     # of one after another; 0 = the cores available, shared among the jobs a parallel launcher (or
     # `workbench reproduce`) runs at once (workbench.apps.jobs); 1 = one at a time in this process
@@ -235,7 +247,7 @@ class StageConfig:
 
     run: str = ""  # a run or sweep directory; empty = newest run of `name`
     name: str = "pick_insert"
-    recordings_dir: str = "recordings"
+    recordings_dir: str = "recordings"  # where the newest run of `name` is looked for: <recordings_dir>/<name>/
     # evaluation runs (closed-loop seeds, skill executions, the insertion study's runs) made at
     # once, as `workbench record`'s jobs (its results the same as one after another)
     jobs: int = 0
@@ -247,9 +259,23 @@ class StageConfig:
 class ReportConfig:
     run: str = ""  # a run directory (or one .mcap); empty = newest run of `name`
     name: str = "pick_insert"
-    out_dir: str = "reports"
-    recordings_dir: str = "recordings"
+    recordings_dir: str = "recordings"  # where the newest run of `name` is looked for: <recordings_dir>/<name>/
+    # a run's report goes to <reports_dir>/<experiment>/<run folder>/ (a sweep job's: <sweep>/<job>/),
+    # a sweep's to <reports_dir>/<experiment>/<sweep folder>/ (was out_dir)
+    reports_dir: str = "reports"
     keyframes: int = 6  # frames per camera in the grid
+
+
+@dataclass
+class ExportConfig:
+    """`workbench export RUN`: a run's (or a sweep's) demonstrations as columnar files
+    (``workbench.record.export``: frames.parquet, outcomes.parquet, images/, info.json)."""
+
+    run: str = ""  # a run or sweep directory (or one of its .mcap); empty = newest run of `name`
+    name: str = "pick_insert"
+    recordings_dir: str = "recordings"
+    format: str = "parquet"  # the only format so far
+    export_dir: str = ""  # where the files go; empty = <run>/export/ (was out_dir)
 
 
 @dataclass
@@ -259,14 +285,31 @@ class ReproduceConfig:
     size: str = "full"  # quick (`make demo`: every experiment at a reduced size) | full (the papers' protocols)
     presets: list[str] = field(default_factory=list)  # the presets to run, in this order; [] = all
     jobs: int = 0  # presets run at once (each its stages in order); 0 = the cores available
-    out_dir: str = "recordings"  # where the runs go: <out_dir>/<preset>/reproduce_<size>_<time>/
-    reports_dir: str = "reports"  # where the reports go: <reports_dir>/<name>/
+    recordings_dir: str = "recordings"  # the runs: <recordings_dir>/<preset>/reproduce_<size>_<time>/ (was out_dir)
+    reports_dir: str = "reports"  # the reports: <reports_dir>/<name>/reproduce_<size>_<time>/
 
 
 @dataclass
 class FileConfig:
     file: str = MISSING  # path of a .mcap or .rrd
     web: bool = False  # view: serve the web viewer instead of opening a window
+
+
+# keys renamed (old name -> new); a config recorded before (a run's .hydra/config.yaml) is read with
+# its old keys under the new names (workbench.experiment.structured)
+RENAMED = {"out_dir": "recordings_dir"}
+
+
+def renamed(data: Any) -> Any:
+    """A recorded config (a mapping) with the top-level keys of ``RENAMED`` under their new names."""
+    if not any(old in data for old in RENAMED):
+        return data
+    out = OmegaConf.to_container(data) if OmegaConf.is_config(data) else dict(data)
+    for old, new in RENAMED.items():
+        if old in out:
+            value = out.pop(old)
+            out.setdefault(new, value)
+    return out
 
 
 def _same_default(f) -> Any:
@@ -280,7 +323,8 @@ def extend(base: type, parts: Sequence[type]) -> type:
     """A dataclass named like ``base`` with its fields and then every field of ``parts`` (in order).
 
     Nodes the experiments add keys to (``demo``, ``learn``, ``evaluate``, ``cell``) are composed
-    this way, so every key keeps its type, default and comment; a key declared twice is an error."""
+    this way, so every key keeps its type, default and comment; a key declared twice is an error.
+    ``__parts__`` names the classes it was made of (whose source holds the comments: `workbench.cli.keys`)."""
     if not parts:
         return base
     owner: dict[str, type] = {}
@@ -292,7 +336,7 @@ def extend(base: type, parts: Sequence[type]) -> type:
                 raise TypeError(f"{cls.__qualname__}.{f.name} is already declared by {owner[f.name].__qualname__}")
             owner[f.name] = cls
             specs.append((f.name, hints[f.name], _same_default(f)))
-    return make_dataclass(base.__name__, specs, namespace={"__doc__": base.__doc__})
+    return make_dataclass(base.__name__, specs, namespace={"__doc__": base.__doc__, "__parts__": (base, *parts)})
 
 
 def schema(base: type, nodes: dict[str, Sequence[type]]) -> type:
@@ -311,4 +355,4 @@ def schema(base: type, nodes: dict[str, Sequence[type]]) -> type:
         if len(nodes[name]) != 1:
             raise TypeError(f"config node {name!r} is declared by {len(nodes[name])} experiments")
         specs.append((name, nodes[name][0], field(default_factory=nodes[name][0])))
-    return make_dataclass(base.__name__, specs, namespace={"__doc__": base.__doc__})
+    return make_dataclass(base.__name__, specs, namespace={"__doc__": base.__doc__, "__parts__": (base,)})

@@ -19,7 +19,8 @@ from typing import TYPE_CHECKING, Any, Callable, ClassVar, Iterable, Mapping, Se
 
 from omegaconf import OmegaConf
 
-from workbench.config import Config, DemoConfig, FileConfig, ReportConfig, ReproduceConfig, StageConfig, schema
+from workbench.config import (Config, DemoConfig, ExportConfig, FileConfig, ReportConfig, ReproduceConfig, StageConfig,
+                              renamed, schema)
 from workbench.errors import ConfigError
 from workbench.record.rundir import RunDir
 
@@ -93,7 +94,7 @@ class Protocol:
         for stage in self.stages:
             head = [f"experiment={self.preset}", f"hydra.run.dir={run_dir}"] if stage == "record" else [f"run={run_dir}"]
             if stage == "report":
-                head.append(f"out_dir={reports_dir}")
+                head.append(f"reports_dir={reports_dir}")
             out.append((stage, [stage, *head, *overrides.get(stage, ())]))
         return out
 
@@ -261,9 +262,31 @@ def stage_schema() -> type:
 
 
 def structured(cfg=None):
-    """An OmegaConf config on the full schema (with ``cfg``, a dict or config, merged on)."""
+    """An OmegaConf config on the full schema (with ``cfg``, a dict or config, merged on; a recorded
+    config's renamed keys, ``workbench.config.RENAMED``, under their new names)."""
     base = OmegaConf.structured(config_schema())
-    return base if cfg is None else OmegaConf.merge(base, cfg)
+    return base if cfg is None else OmegaConf.merge(base, renamed(cfg))
+
+
+def schemas() -> dict[str, type]:
+    """The structured configs the primary configs (``conf/*.yaml``) start from, by their ConfigStore
+    names, and the ``schema`` of the groups whose YAML files merge onto one (``cell``, ``demo``)."""
+    full = config_schema()
+    node_types = {f.name: f.type for f in fields(full)}
+    return {"record_schema": full, "cell/schema": node_types["cell"], "demo/schema": node_types["demo"],
+            "report_schema": ReportConfig, "export_schema": ExportConfig, "stage_schema": stage_schema(),
+            "file_schema": FileConfig,
+            "reproduce_schema": ReproduceConfig}
+
+
+def register_presets() -> None:
+    """Store the experiments' packaged presets (``<package>/conf/*.yaml``) in Hydra's ConfigStore."""
+    from hydra.core.config_store import ConfigStore
+
+    cs = ConfigStore.instance()
+    for exp in experiments().values():
+        for preset, path in exp.presets().items():
+            cs.store(group="experiment", name=preset, node=OmegaConf.load(path), package="_global_")
 
 
 def register_configs() -> None:
@@ -271,15 +294,7 @@ def register_configs() -> None:
     from hydra.core.config_store import ConfigStore
 
     cs = ConfigStore.instance()
-    full = config_schema()
-    cs.store(name="record_schema", node=full)
-    node_types = {f.name: f.type for f in fields(full)}
-    cs.store(group="cell", name="schema", node=node_types["cell"])
-    cs.store(group="demo", name="schema", node=node_types["demo"])
-    cs.store(name="report_schema", node=ReportConfig)
-    cs.store(name="stage_schema", node=stage_schema())
-    cs.store(name="file_schema", node=FileConfig)
-    cs.store(name="reproduce_schema", node=ReproduceConfig)
-    for exp in experiments().values():
-        for preset, path in exp.presets().items():
-            cs.store(group="experiment", name=preset, node=OmegaConf.load(path), package="_global_")
+    for key, node in schemas().items():
+        group, _, name = key.rpartition("/")
+        cs.store(group=group or None, name=name, node=node)
+    register_presets()

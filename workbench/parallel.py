@@ -13,7 +13,6 @@ is raised (naming its unit) or ``KeyboardInterrupt``.
 from __future__ import annotations
 
 import os
-import pickle
 import signal
 import threading
 import time
@@ -26,6 +25,8 @@ from typing import Any, Callable, Sequence
 from tqdm import tqdm
 
 from workbench.errors import ConfigError
+from workbench.jobserver import ENV as JOBSERVER_ENV
+from workbench.jobserver import Slots
 
 STOP, AT_ONCE = signal.SIGUSR1, signal.SIGUSR2  # parent -> worker: stop between steps / at once
 
@@ -107,6 +108,7 @@ def _worker_init() -> None:
         if _unit_running:  # idle in the executor's queue, it would break the pool
             raise KeyboardInterrupt("stopped at once")
 
+    os.environ.pop(JOBSERVER_ENV, None)  # the parent's cores, not the worker's (its descriptors are not inherited)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
     signal.signal(STOP, stop)
@@ -128,11 +130,14 @@ def _exit_with_parent(parent: int) -> None:
 
 
 def _portable(exc: BaseException) -> BaseException:
-    """``exc`` if it survives pickling to the parent, else a UnitFailed with its text."""
+    """``exc`` if it can be rebuilt from its own reduction in the parent (what the executor's
+    transport does with it), else a UnitFailed with its text: an exception whose ``__init__``
+    takes other arguments than its ``args`` would otherwise fail there, without its message."""
     try:
-        pickle.loads(pickle.dumps(exc))
+        rebuild, args = exc.__reduce_ex__(2)[:2]
+        rebuild(*args)
         return exc
-    except Exception:  # noqa: BLE001 - any unpicklable exception
+    except Exception:  # noqa: BLE001 - any exception that cannot be rebuilt
         return UnitFailed(f"{type(exc).__name__}: {exc}")
 
 
@@ -175,8 +180,10 @@ def run_parallel(work: Callable[[Any, StopRequest], Any], items: Sequence, jobs:
     ``done(i, result)`` is called here as each unit ends (e.g. to write a summary); ``label(i)``
     names unit i in errors (default ``"<unit> i"``). A progress bar counts the units that ended."""
     from joblib.externals.loky import ProcessPoolExecutor  # deferred: only parallel runs start workers
+    from joblib.externals.loky.process_executor import BrokenProcessPool
 
     label = label or (lambda i: f"{unit} {i}")
+    slots = Slots.from_env()  # started by `workbench reproduce`: units beyond the first need a free core
     results: list = [None] * len(items)
     failures: list[tuple[int, BaseException, str]] = []
     interrupted = False
@@ -198,6 +205,8 @@ def run_parallel(work: Callable[[Any, StopRequest], Any], items: Sequence, jobs:
         try:
             while True:
                 while pending and len(running) < jobs and stop.signal is None and not failures:
+                    if slots is not None and len(running) > slots.held and not slots.take():
+                        break  # no core free: the units running go on, the next waits
                     i, item = pending.popleft()
                     running[pool.submit(_run_unit, work, item)] = i
                 if not running:
@@ -208,10 +217,15 @@ def run_parallel(work: Callable[[Any, StopRequest], Any], items: Sequence, jobs:
                 finished, _ = wait(running, timeout=1.0, return_when=FIRST_COMPLETED)
                 for future in finished:
                     i = running.pop(future)
+                    if slots is not None and slots.held > max(0, len(running) - 1):
+                        slots.give()  # its core back to the study
                     try:
                         status, value, tb = future.result()
-                    except BaseException as exc:  # noqa: BLE001 - the worker died (killed, out of memory)
+                    except BrokenProcessPool as exc:  # the worker died (killed, out of memory)
                         status, value, tb = "error", UnitFailed(f"{label(i)}: its worker process died: {exc}"), ""
+                    except BaseException as exc:  # noqa: BLE001 - its result could not come back
+                        status, value, tb = "error", UnitFailed(
+                            f"{label(i)}: its result could not be sent back from its worker process: {exc}"), ""
                     if status == "ok":
                         results[i] = value
                         if done is not None:
@@ -228,6 +242,8 @@ def run_parallel(work: Callable[[Any, StopRequest], Any], items: Sequence, jobs:
             raise
         finally:
             progress.close()
+            if slots is not None:
+                slots.give_all()
     if failures:
         failures.sort(key=lambda f: f[0])
         i, exc, tb = failures[0]

@@ -4,6 +4,7 @@ whole recorder with it)."""
 
 from __future__ import annotations
 
+import time
 from pathlib import Path
 
 from tests.waiting import wait_until
@@ -57,3 +58,25 @@ class Ticks:
 def ticks(cell, rng, stem, steps: int, fail: bool = False, wait_for: Path | None = None) -> Ticks:
     """A ``Ticks`` teacher factory (cell, rng, stem), its settings given by functools.partial."""
     return Ticks(steps, fail, wait_for)
+
+
+class TwoPartError(Exception):
+    """An exception whose ``__init__`` takes other arguments than its ``args``: it cannot be
+    rebuilt from its reduction, so it cannot come back from a worker as it is."""
+
+    def __init__(self, part: str, why: str):
+        super().__init__(f"{part}: {why}")
+
+
+def fails_oddly(item: int, stop) -> int:
+    raise TwoPartError("gripper", "jammed")
+
+
+def span(unit: tuple[int, Path, int], stop) -> tuple[float, float]:
+    """When this unit (item, marks, together) ran (wall clock, s): it leaves ``marks/<item>`` as it
+    starts and ends once ``together`` units have started, so that many surely run at once."""
+    item, marks, together = unit
+    start = time.time()
+    (marks / str(item)).touch()
+    wait_until(lambda: len(list(marks.iterdir())) >= together, 120, f"{together} units running at once")
+    return start, time.time()

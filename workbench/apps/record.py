@@ -1,14 +1,15 @@
-"""`workbench record`: record cfg.demos scripted demonstrations into the Hydra run directory."""
+"""`workbench record`: record cfg.demos scripted demonstrations into the Hydra run directory,
+<recordings_dir>/<name>/<time>/ (a sweep's job: <recordings_dir>/<name>/multirun_<time>/<job>/), with
+run.json, each demonstration's .mcap and .rrd, and the config Hydra composed (.hydra/)."""
 
 from __future__ import annotations
 
 import sys
 from pathlib import Path
 
-import hydra
 from hydra.core.hydra_config import HydraConfig
 
-from workbench.apps import CONF_DIR
+from workbench.apps import hydra_app
 from workbench.apps.jobs import job_processes
 from workbench.errors import WorkbenchError
 from workbench.experiment import record, register_configs
@@ -17,7 +18,7 @@ from workbench.record.rundir import RunDir
 register_configs()
 
 
-@hydra.main(config_path=CONF_DIR, config_name="config", version_base="1.3")
+@hydra_app("config")
 def main(cfg) -> None:
     out = Path(HydraConfig.get().runtime.output_dir)
     cfg.jobs = job_processes(cfg.jobs)  # 0: this job's share of the cores

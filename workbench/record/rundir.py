@@ -11,6 +11,7 @@
     executions/               recordings of evaluation runs (learned skills executed in the cell)
     closed_loop/              seed 000's closed loop: its bound script and recordings
     discarded/                teleoperated demonstrations the operator discarded
+    export/                   what `workbench export` wrote (frames.parquet, outcomes.parquet, images/)
 
 A sweep folder holds Hydra's ``multirun.yaml`` and one such run per job (``0/``, ``1/``, ...).
 """
@@ -125,7 +126,7 @@ class RunDir:
             with Recording.open(recording) as rec:
                 return RunDir.demo_index(rec)
         if "/events" in recording.topics:
-            for event in recording.events():
+            for event in recording.event_list():
                 if event.get("event") == "demo_start" and "demo" in event:
                     return int(event["demo"])
         match = DEMO_FILE.fullmatch(recording.path.stem)
@@ -206,6 +207,17 @@ class RunDir:
         """A sweep's job runs in numeric order (0, 1, ..., 10)."""
         jobs = [p.parent for p in self.path.glob("*/run.json")]
         return [RunDir(p) for p in sorted(jobs, key=lambda p: (len(p.name), p.name))]
+
+    @property
+    def report_folder(self) -> Path:
+        """Where `workbench report` puts its report below ``<reports_dir>/<experiment>/``: the run's
+        folder name (``2026-01-02_10-11-12``, ``reproduce_quick_<time>``), ``<sweep>/<job>`` for one
+        job of a sweep (where the sweep's report puts it), a sweep's folder name for the sweep; so no
+        run's report replaces another's."""
+        path = self.path.resolve()  # run=. names its folder too
+        if not self.is_sweep and RunDir(path.parent).is_sweep:
+            return Path(path.parent.name) / path.name
+        return Path(path.name)
 
     def runs(self) -> list["RunDir"]:
         """Every run it names: the jobs of a sweep, or itself."""

@@ -11,6 +11,9 @@ exits 2, without a traceback (``WORKBENCH_DEBUG=1`` re-raises it). Other excepti
 keep their traceback. Before a run's folder exists, `record`'s config is composed and checked
 (``workbench.record.recorder.check_run``), and a ``+key=value`` the structured config does not
 define is refused like a typo.
+
+`workbench VERB --help` (`workbench.cli.help`) explains a verb from its app and structured config;
+`workbench completion bash` (`workbench.cli.completion`) completes verbs, groups and keys.
 """
 
 from __future__ import annotations
@@ -29,15 +32,15 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 from workbench.errors import ConfigError, WorkbenchError  # noqa: E402
 from workbench.experiment import Verb, experiments  # noqa: E402 (after the thread setting)
-from workbench.record.topics import markdown_table  # noqa: E402
 
 VERBS = {
     "record": ("workbench.apps.record", None, "record scripted demonstrations (Hydra overrides)"),
-    "report": ("workbench.apps.report", "run", "write reports/<experiment>/index.{md,html}"),
+    "report": ("workbench.apps.report", "run", "write reports/<experiment>/<run>/index.{md,html}"),
     "learn": ("workbench.apps.learn", "run", "fit the models of a run as its experiment defines them: <run>/models/"),
     "evaluate": ("workbench.apps.evaluate", "run", "evaluate a run as its experiment defines it (BLEU, Table I, ...): <run>/evaluation.json"),
     "view": ("workbench.apps.view", "file", "open a .rrd (or .mcap) in the Rerun viewer"),
     "recover": ("workbench.apps.recover", "file", "rebuild a valid .mcap/.rrd from a killed recording"),
+    "export": ("workbench.apps.export", "run", "write a run's demonstrations as Parquet frames + images: <run>/export/"),
     "teleop": ("workbench.apps.teleop", "teleop.replay",
                "demonstrate at the keyboard console (cell=precision|modular), live in Rerun; or replay keys"),
     "reproduce": ("workbench.apps.reproduce", None,
@@ -47,10 +50,15 @@ VERBS = {
 }
 
 
-NAMED_BY_EXPERIMENT = ("learn", "evaluate", "report")
+NAMED_BY_EXPERIMENT = ("learn", "evaluate", "report", "export")
 CONFIG_NAMES = {"record": "config", "learn": "stage", "evaluate": "stage", "report": "report", "view": "file",
-                "recover": "file", "reproduce": "reproduce", "teleop": "teleop"}  # each app's primary config
+                "recover": "file", "reproduce": "reproduce", "teleop": "teleop", "export": "export"}  # each app's primary config
 EXIT_USAGE = 2
+# keys renamed (the old spelling, which users' scripts have -> the key it is now), by primary config:
+# recordings go to `recordings_dir`, reports to `reports_dir`, in every verb
+RENAMED = {"config": {"out_dir": "recordings_dir"}, "teleop": {"out_dir": "recordings_dir"},
+           "reproduce": {"out_dir": "recordings_dir"}, "report": {"out_dir": "reports_dir"},
+           "export": {"out_dir": "export_dir"}}
 
 
 def experiment_verbs() -> dict[str, Verb]:
@@ -58,26 +66,63 @@ def experiment_verbs() -> dict[str, Verb]:
     return {name: verb for exp in experiments().values() for name, verb in exp.verbs().items()}
 
 
+def primary_config(verb: str) -> str | None:
+    """The primary config (conf/<name>.yaml) of a verb; an experiment's verb: that of its app's verb."""
+    if verb in VERBS:
+        return CONFIG_NAMES.get(verb)
+    app = experiment_verbs()[verb].app
+    return next((CONFIG_NAMES.get(v) for v, (module, _, _) in VERBS.items() if module == app), None)
+
+
+def renamed_keys(verb: str, args: list[str]) -> list[str]:
+    """``args`` with the old spellings of renamed keys (``RENAMED``) as the new ones, each noted once."""
+    renames = RENAMED.get(primary_config(verb) or "", {})
+    out = []
+    for arg in args:
+        sign = arg[: len(arg) - len(arg.lstrip("+~"))]
+        key, eq, value = arg[len(sign):].partition("=")
+        if key in renames:
+            print(f"workbench {verb}: note: {key} is now {renames[key]} (the old name works, for now)", file=sys.stderr)
+            arg = f"{sign}{renames[key]}{eq}{value}"
+        out.append(arg)
+    return out
+
+
 def usage() -> str:
     lines = ["usage: workbench VERB [ARGS...]", "", "verbs:"]
     lines += [f"  {v:12s} {h}" for v, (_, _, h) in VERBS.items()]
     lines += [f"  {v:12s} {verb.help}" for v, verb in experiment_verbs().items()]
-    lines += ["", "ARGS are Hydra overrides (key=value, --multirun, --help, --cfg job)."]
+    lines += [f"  {'help':12s} help VERB: what `workbench VERB --help` prints",
+              f"  {'completion':12s} completion bash: the shell completion script (source <(workbench completion bash))"]
+    lines += ["", "ARGS are Hydra overrides (key=value, --multirun, --cfg job, --hydra-help);",
+              "`workbench VERB --help` lists a verb's argument, config groups and keys."]
     return "\n".join(lines)
 
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
-    if not argv or argv[0] in ("-h", "--help", "help"):
+    if not argv or argv[0] in ("-h", "--help"):
         print(usage())
         return 0
     verb, args = argv[0], argv[1:]
+    if verb in ("completion", "__complete", "help") or "-sc" in argv or "--shell-completion" in argv:
+        try:
+            return shell_or_help(verb, args, argv)
+        except WorkbenchError as exc:  # a shell there is no completion for
+            print(f"workbench {verb}: error: {exc}", file=sys.stderr)
+            return EXIT_USAGE
     extra = experiment_verbs()
     if verb not in VERBS and verb not in extra:
         hint = did_you_mean(verb, [*VERBS, *extra])
         print(f"workbench: error: unknown verb {verb!r}{hint}\n\n{usage()}", file=sys.stderr)
         return EXIT_USAGE
+    if "-h" in args or "--help" in args:  # ours; Hydra's: --hydra-help, --cfg job
+        from workbench.cli.help import verb_help
+
+        return emit(verb_help(verb, tuple(a for a in args if not a.startswith("-") and "=" not in a)))
     if verb == "topics":
+        from workbench.record.topics import markdown_table  # deferred: it loads rerun (~1.5 s), which the rest need not
+
         print(markdown_table())
         return 0
     if verb == "experiments":
@@ -89,13 +134,55 @@ def main(argv: list[str] | None = None) -> int:
         (module, positional, _), prefix = VERBS[verb], []
     if positional and args and "=" not in args[0] and not args[0].startswith("-"):
         args = [f"{positional}='{args[0]}'", *args[1:]]  # quoted: paths may hold Hydra syntax
-    args = prefix + args
+    args = prefix + renamed_keys(verb, args)
     if verb == "teleop":  # `replay=FILE` is short for teleop.replay (quoted: paths may hold Hydra syntax)
         args = [f"teleop.replay='{a.split('=', 1)[1]}'" if a.startswith("replay=") else a for a in args]
     if verb in NAMED_BY_EXPERIMENT:  # `experiment=X` finds the runs of experiment X, as `record` made them
         args = [f"name={a.split('=', 1)[1]}" if a.startswith("experiment=") else a for a in args]
     sys.argv = [f"workbench {verb}", *args]
     return run_app(verb, module, args, positional)
+
+
+def shell_or_help(verb: str, args: list[str], argv: list[str]) -> int:
+    """`workbench completion SHELL` (the script), `workbench __complete` (the script's query),
+    Hydra's `-sc install=bash` / `-sc query=bash`, and `workbench help VERB`."""
+    from workbench.cli import completion
+
+    if verb == "help":
+        if not args:
+            print(usage())
+            return 0
+        argv = [args[0], "--help", *args[1:]]
+        return main(argv)
+    if verb == "__complete":
+        print("\n".join(completion.complete_bash(os.environ.get("COMP_LINE", ""))))
+        return 0
+    if verb == "completion":
+        print(completion.script(args[0] if args else "bash"), end="")
+        return 0
+    flag = "-sc" if "-sc" in argv else "--shell-completion"
+    request = argv[argv.index(flag) + 1] if argv.index(flag) + 1 < len(argv) else ""
+    action, _, shell = request.partition("=")
+    if action == "query":
+        print(completion.hydra_query(os.environ.get("COMP_LINE", "")))
+    elif action == "install":
+        print(completion.script(shell or "bash"), end="")
+    elif action == "uninstall":
+        print("complete -r workbench")
+    else:
+        print(f"workbench: error: {flag} {request!r}: expected install=bash, uninstall=bash or query=bash",
+              file=sys.stderr)
+        return EXIT_USAGE
+    return 0
+
+
+def emit(text: str) -> int:
+    """Print ``text``; a reader that stops early (`workbench record --help | head`) is no error."""
+    try:
+        print(text, flush=True)
+    except BrokenPipeError:  # as Python's docs advise: no second error when the interpreter flushes stdout
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+    return 0
 
 
 def did_you_mean(word: str, options) -> str:
@@ -177,9 +264,11 @@ def user_error(exc: BaseException, verb: str, positional: str | None) -> str | N
     if isinstance(exc, OSError) and exc.errno in (errno.ENOSPC, errno.EDQUOT):  # e.g. Hydra's own files
         return f"{exc.filename or 'a file'}: {exc.strerror}; free some space and run it again"
     if isinstance(exc, MissingConfigException) and exc.options and exc.missing_cfg_file:
+        from workbench.cli.help import INTERNAL_OPTIONS
+
         group, _, name = exc.missing_cfg_file.rpartition("/")
-        return (f"{group}={name}: no such option; one of {', '.join(exc.options)}"
-                f"{did_you_mean(name, exc.options)}")
+        options = [o for o in exc.options if o not in INTERNAL_OPTIONS]
+        return f"{group}={name}: no such option; one of {', '.join(options)}{did_you_mean(name, options)}"
     cause = exc.__cause__ if isinstance(exc, HydraException) and exc.__cause__ is not None else exc
     if isinstance(cause, MissingMandatoryValue):
         key = getattr(cause, "full_key", "") or ""
@@ -194,6 +283,8 @@ def user_error(exc: BaseException, verb: str, positional: str | None) -> str | N
             fields = [f.name for f in dataclasses.fields(schema)]
             return f"{key}: not a setting of {schema.__name__}{did_you_mean(name, fields)}"
         return f"{key}: {first}" if key and not first.startswith(str(key)) else first
+    if isinstance(exc, ValueError) and str(exc).startswith("Only one of --run"):  # Hydra's own flags
+        return str(exc)
     if isinstance(exc, HydraException):  # a malformed override, a config that cannot be found
         return str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
     return None
