@@ -54,6 +54,8 @@ bench: $(BENCH_STAMP)
 	$(BIN)/python bench/seds_lasa.py --no-baseline
 	$(BIN)/python bench/parallel.py
 	$(BIN)/python bench/rrd_compaction.py
+	$(BIN)/python bench/soak.py
+	$(BIN)/python bench/kill_anywhere.py
 
 clean:
 	rm -rf recordings/*/ reports/*/ outputs multirun

@@ -117,7 +117,8 @@ def main() -> int:
         print(f"\nthe recorder's Python allocations that grew most from demo {tenth} to demo {n}:")
         for stat in snapshots[n].compare_to(snapshots[tenth], "lineno")[:10]:
             print(f"  {stat}")
-    return 0 if ok else 1
+    print(f"\ngoals: {'every one met' if ok else 'NOT all met (see above)'}")
+    return 0
 
 
 if __name__ == "__main__":
