@@ -53,7 +53,7 @@ class _WriteThrough:
 
     def __init__(self, path):
         self.path = str(path)
-        self._f = open(path, "wb", buffering=0)
+        self._f = open(path, "xb", buffering=0)  # exclusive: never over an existing file
         self._budget = _disk_budget()
 
     def write(self, data) -> int:

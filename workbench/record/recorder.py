@@ -20,10 +20,10 @@ from tqdm import tqdm
 
 from workbench.cell import Cell
 from workbench.cell.cell import check_physics
-from workbench.errors import ConfigError, DemoFailed
+from workbench.errors import ConfigError, DemoFailed, RecordingExists
 from workbench.parallel import StopRequest, resolve_jobs, run_parallel, stop_between_steps
 from workbench.record.manifest import build_manifest
-from workbench.record.rundir import RunDir
+from workbench.record.rundir import RunDir, ensure_new
 from workbench.record.writer import Writer
 from workbench.units import M_PER_UNIT, N_PER_UNIT, NM_PER_UNIT, NS_PER_S
 
@@ -140,6 +140,8 @@ def record_demo(cfg, demo: int, stem: Path, writer: Writer, teacher, progress=No
                               recording_id=f"{cfg.name}-seed{seed}-demo{demo}", cameras=list(cell.cameras),
                               sensors=[s.name for s in cell.sensors()], live=live,
                               compact=bool(cfg.record.rerun_compact)))
+        for spec in specs:
+            ensure_new(spec["path"])  # the sinks open them exclusively, too
         writer.open(specs)
         outcome, result = "success", {}
         try:
@@ -262,11 +264,21 @@ def record_run(cfg, out_dir: Path, teacher_for, done: Callable[[int, dict], None
     run_dir = RunDir(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     run = {"experiment": cfg.name, "seed": int(cfg.seed), "demos": []}
+    ensure_new(run_dir.summary_file)  # another run's folder: refused before anything is recorded
     takes = [Take(cfg, demo, run_dir.demo_stem(demo), teacher_for(demo)) for demo in range(cfg.demos)]
+    claimed = []
+
+    def save() -> None:
+        """run.json: created exclusively by the first write (as a demo ends), then replaced."""
+        if claimed:
+            run_dir.write_summary(run)
+        else:
+            run_dir.claim_summary(run)
+            claimed.append(True)
 
     def ended(i: int, summary: dict) -> None:
         run["demos"] = sorted([*run["demos"], summary], key=lambda d: d["demo"])
-        run_dir.write_summary(run)
+        save()
         if done is not None:
             done(i, summary)
 
@@ -277,9 +289,12 @@ def record_run(cfg, out_dir: Path, teacher_for, done: Callable[[int, dict], None
         if not isinstance(exc, KeyboardInterrupt):  # where: the first note ("in demo 2 ...")
             where = getattr(exc, "__notes__", [])[:1]
             run["error"] = f"{type(exc).__name__}: {exc}" + "".join(f" ({n})" for n in where)
-        try:
-            run_dir.write_summary(run)
-        except OSError as write_error:  # a full disk: run.json keeps the demonstrations it listed
-            exc.add_note(f"run.json was not updated ({write_error})")
+        if claimed or not isinstance(exc, RecordingExists):  # not over another run's files
+            try:
+                save()
+            except RecordingExists:  # another run's run.json appeared: it is left as it is
+                pass
+            except OSError as write_error:  # a full disk: run.json keeps the demonstrations it listed
+                exc.add_note(f"run.json was not updated ({write_error})")
         raise
     return run

@@ -26,6 +26,7 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
+from workbench.record.rundir import create_exclusive
 from workbench.record.topics import TopicSpec, all_topics, entity, spec_for
 
 
@@ -198,6 +199,7 @@ class RerunSink:
         ``compact``: compact the file when it is closed (``compact``)."""
         self.path = str(path)
         self.compact = compact
+        create_exclusive(self.path)  # claimed before Rerun's file sink writes to it: never an existing file
         self.rec = rr.RecordingStream("assembly-workbench", recording_id=recording_id)
         self.cameras, self.sensors = list(cameras), list(sensors)
         sinks = [rr.FileSink(self.path)] + ([rr.GrpcSink(live)] if live else [])
