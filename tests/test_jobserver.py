@@ -33,17 +33,17 @@ def _free(server: JobServer) -> int:
 
 
 @pytest.mark.parametrize("free, most", [(0, 1), (1, 2), (3, 3)])
-def test_units_beyond_the_first_run_only_on_the_free_cores(monkeypatch, free, most):
+def test_units_beyond_the_first_run_only_on_the_free_cores(monkeypatch, tmp_path, free, most):
     with JobServer(free=free) as server:
         monkeypatch.setenv(ENV, f"{server.read_fd},{server.write_fd}")
-        spans = run_parallel(span, [0, 1, 2], 3, "spans")
+        spans = run_parallel(span, [(i, tmp_path, most) for i in range(3)], 3, "spans")
         assert _most_at_once(spans) == most
         assert _free(server) == free  # every core given back
 
 
-def test_no_pipe_means_no_limit_and_a_stale_name_is_ignored(monkeypatch):
+def test_no_pipe_means_no_limit_and_a_stale_name_is_ignored(monkeypatch, tmp_path):
     monkeypatch.delenv(ENV, raising=False)
     assert Slots.from_env() is None
-    assert _most_at_once(run_parallel(span, [0, 1], 2, "spans")) == 2
+    assert _most_at_once(run_parallel(span, [(i, tmp_path, 2) for i in range(2)], 2, "spans")) == 2
     monkeypatch.setenv(ENV, "998,999")  # descriptors this process does not have
     assert Slots.from_env() is None

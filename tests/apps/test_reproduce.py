@@ -6,11 +6,11 @@ from __future__ import annotations
 import signal
 import subprocess
 import threading
-import time
 from pathlib import Path
 
 import pytest
 
+from tests.waiting import exited, wait_until
 from workbench.apps.reproduce import Chain, launcher, plan, run_chain, select, table
 from workbench.errors import ConfigError
 from workbench.experiment import Protocol
@@ -73,10 +73,8 @@ def test_a_sigterm_stops_the_running_stages_and_starts_no_more(tmp_path):
     proc = subprocess.Popen([str(VENV_BIN / "workbench"), "reproduce", "presets=[pick_insert]", "size=quick",
                              f"recordings_dir={tmp_path / 'rec'}", f"reports_dir={tmp_path / 'reports'}"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    deadline = time.monotonic() + 300
-    while not list(tmp_path.glob("rec/pick_insert/*/demo_000.mcap")):  # the record stage is recording
-        assert proc.poll() is None and time.monotonic() < deadline, proc.stderr.read() if proc.poll() else "timeout"
-        time.sleep(0.2)
+    wait_until(lambda: list(tmp_path.glob("rec/pick_insert/*/demo_000.mcap")), 300,  # the record stage records
+               "the record stage's first file", failing=lambda: exited(proc))
     stages = psutil.Process(proc.pid).children(recursive=True)
     proc.send_signal(signal.SIGTERM)
     out, err = proc.communicate(timeout=300)

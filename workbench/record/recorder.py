@@ -208,8 +208,9 @@ def _record_take(take: Take, stop: StopRequest) -> dict:
     """One take in a worker process, through the worker's writer process (started with its first
     take, shut down when the worker exits)."""
     global _worker_writer
-    if _worker_writer is None or not _worker_writer.proc.is_alive():
-        _worker_writer = Writer(take.cfg.record.queue_size)
+    writer = Writer(take.cfg.record.queue_size) if _worker_writer is None else _worker_writer.renewed()
+    if writer is not _worker_writer:
+        _worker_writer = writer
         multiprocessing.util.Finalize(_worker_writer, _worker_writer.shutdown, exitpriority=10)
     return record_demo(take.cfg, take.demo, take.stem, _worker_writer, take.teacher, stop=stop)
 
@@ -232,11 +233,13 @@ def record_takes(takes: Sequence[Take], jobs: int, desc: str, unit: str = "demo"
         return run_parallel(_record_take, takes, jobs, desc, unit, label=lambda i: f"demo {takes[i].demo}",
                             done=done)
     out = []
-    with stop_between_steps() as stop, Writer(takes[0].cfg.record.queue_size) as writer:
+    writer = Writer(takes[0].cfg.record.queue_size)
+    with stop_between_steps() as stop:
         progress = tqdm(takes, desc=desc, unit=unit)
         try:
             for i, take in enumerate(progress):
                 stop.check()
+                writer = writer.renewed()
                 try:
                     summary = record_demo(take.cfg, take.demo, take.stem, writer, take.teacher, progress, stop)
                 except Exception as exc:
@@ -248,13 +251,15 @@ def record_takes(takes: Sequence[Take], jobs: int, desc: str, unit: str = "demo"
             stop.check()
         finally:
             progress.close()
+            writer.shutdown()
     return out
 
 
-def record_run(cfg, out_dir: Path, teacher_for) -> dict:
+def record_run(cfg, out_dir: Path, teacher_for, done: Callable[[int, dict], None] | None = None) -> dict:
     """Record ``cfg.demos`` demonstrations into ``out_dir`` (``cfg.jobs`` at a time); writes
     ``run.json`` as each ends (its demos in demo order, the same as a serial run's).
-    ``teacher_for(demo)``: the (cell config, teacher factory) of demonstration ``demo``."""
+    ``teacher_for(demo)``: the (cell config, teacher factory) of demonstration ``demo``;
+    ``done(i, summary)``: called after run.json lists take i (bench/soak.py measures there)."""
     check_run(cfg)
     run_dir = RunDir(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -271,12 +276,14 @@ def record_run(cfg, out_dir: Path, teacher_for) -> dict:
             run_dir.claim_summary(run)
             claimed.append(True)
 
-    def done(i: int, summary: dict) -> None:
+    def ended(i: int, summary: dict) -> None:
         run["demos"] = sorted([*run["demos"], summary], key=lambda d: d["demo"])
         save()
+        if done is not None:
+            done(i, summary)
 
     try:
-        record_takes(takes, int(cfg.jobs), f"record {cfg.name}", "demo", done)
+        record_takes(takes, int(cfg.jobs), f"record {cfg.name}", "demo", ended)
     except BaseException as exc:
         run["interrupted"] = True
         if not isinstance(exc, KeyboardInterrupt):  # where: the first note ("in demo 2 ...")
@@ -287,5 +294,7 @@ def record_run(cfg, out_dir: Path, teacher_for) -> dict:
                 save()
             except RecordingExists:  # another run's run.json appeared: it is left as it is
                 pass
+            except OSError as write_error:  # a full disk: run.json keeps the demonstrations it listed
+                exc.add_note(f"run.json was not updated ({write_error})")
         raise
     return run

@@ -13,7 +13,9 @@ of the wheel's CLI), written beside it and renamed over it, so the file is alway
 
 from __future__ import annotations
 
+import errno
 import os
+import shutil
 import subprocess
 import time
 import warnings
@@ -220,13 +222,50 @@ class RerunSink:
         kind.to_rerun(self.log, topic, payload, first)
 
     def close(self) -> None:
+        """Send what waits, write the file to its end and sync it to the disk. Rerun writes the file
+        in a thread of its own, which stops on a write error (a full disk) and logs it on stderr;
+        its flush then fails: that is an OSError here (ENOSPC when the disk has no room left)."""
         if not self._closed:
             self._closed = True
             self.log.flush()
-            self.rec.flush()
+            try:
+                self.rec.flush()
+            except RuntimeError as exc:  # "File-writer thread shut down prematurely"
+                self.abandon()
+                raise self._write_error(exc) from None
             self.rec.disconnect()
+            self._release()
             if self.compact:
                 try:
-                    compact(self.path)
+                    compact(self.path)  # synced as it replaces the file
+                    return
                 except (OSError, RuntimeError, subprocess.SubprocessError) as exc:  # the file stays as written
                     warnings.warn(f"{exc}; the .rrd is kept uncompacted", RuntimeWarning, stacklevel=2)
+            with open(self.path, "rb") as f:
+                os.fsync(f.fileno())
+
+    def _release(self) -> None:
+        """Drop the recording's native stream. Rerun 0.41 keeps a dropped stream's two threads and
+        buffers until a sweep that only ``rr.init`` runs; this sweep frees a stream no blueprint
+        was made for, not ours (measured: ~1 MB and 2 threads per demonstration stay in the writer
+        process), so a worn writer is also replaced between takes (``Writer.renewed``)."""
+        self.rec = self.log.rec = None  # the last references: the stream is orphaned now
+        rr.bindings.flush_and_cleanup_orphaned_recordings()
+
+    def _write_error(self, exc: RuntimeError) -> OSError:
+        usage = shutil.disk_usage(os.path.dirname(os.path.abspath(self.path)))
+        code = errno.ENOSPC if usage.free < self.ROOM else errno.EIO
+        return OSError(code, f"{os.strerror(code)} (Rerun's file writer stopped: {exc})", self.path)
+
+    ROOM = 1 << 20  # bytes: less free space than this after a failed write means the disk was full
+
+    def abandon(self) -> None:
+        """Stop writing (a full disk): `workbench recover` rebuilds the file from the .mcap."""
+        if self.rec is None:
+            return
+        self._closed = True
+        try:
+            self.rec.disconnect()
+        except RuntimeError:
+            pass
+        self._release()

@@ -198,11 +198,17 @@ class RunDir:
         self.write_summary(summary)
 
     def write_summary(self, summary: dict) -> None:
-        """Replace run.json atomically (a new file renamed over it: a reader, or a kill, never sees
-        half of it)."""
+        """Replace run.json atomically (a new file renamed over it: a reader, a kill or a full disk
+        mid-write never sees half of it; a write that fails leaves the previous one whole)."""
         with tempfile.NamedTemporaryFile("w", dir=self.path, prefix=".run.json.", suffix=".tmp",
                                          delete=False) as f:  # a new file of a unique name
-            f.write(json.dumps(summary, indent=2))
+            try:
+                f.write(json.dumps(summary, indent=2))
+                f.flush()
+            except BaseException:
+                f.close()
+                os.unlink(f.name)
+                raise
         os.replace(f.name, self.summary_file)
 
     def write_config(self, config_yaml: str) -> None:
