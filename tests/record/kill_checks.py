@@ -256,6 +256,12 @@ def check_killed_run(run_dir: Path, ref: Path) -> list[str]:
             lines.append(f"{mcap.name}: no complete chunk on disk, nothing to recover ({_size(mcap)} bytes)")
             continue
         got = _payloads(result.mcap, "/joint_states")
+        if in_chunks == 0:  # killed before its first chunk: the recovered file holds the manifest only
+            assert result.messages == 0 and not got and "no complete chunk" in result.damaged, result.damaged
+            with Recording.open(result.mcap) as rec:
+                assert rec.manifest["demo"] == str(int(ref_mcap.stem.split("_")[1]))
+            lines.append(f"{mcap.name}: no complete chunk on disk, recovered its manifest ({_size(mcap)} bytes)")
+            continue
         assert got == reference[:len(got)], f"{result.mcap}: not a prefix of {ref_mcap}'s /joint_states"
         if complete:
             assert got == reference, f"{result.mcap}: lost messages of a complete file"

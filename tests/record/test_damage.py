@@ -114,9 +114,15 @@ def test_truncation_anywhere_keeps_every_chunk_before_the_cut(intact, tmp_path):
         bad = tmp_path / f"cut_{cut}.mcap"
         bad.write_bytes(data[:cut])
         whole = set().union(*(keys for _, end, keys in chunks if end <= cut))
-        if not whole:  # cut inside the first chunk: no channel record survives
-            with pytest.raises(RecordingError, match="nothing recoverable"):
-                recover(bad, rerun=False)
+        if not whole:  # cut inside the first chunk: no message survives, the manifest may
+            try:
+                result = recover(bad, rerun=False)
+            except RecordingError as exc:
+                assert "nothing recoverable" in str(exc), cut
+                continue
+            assert result.messages == 0 and "no complete chunk" in result.damaged, cut
+            with Recording.open(result.mcap) as rec:  # it opens, with the manifest and no topic
+                assert rec.manifest["demo"] == "0" and not rec.topics
             continue
         result = recover(bad, rerun=False)
         kept = _messages(result.mcap)

@@ -234,9 +234,12 @@ def recover(path, out: Path | None = None, rerun: bool = True) -> Recovered:
     if summary is None:
         damage.append(Damage(0, 0, f"summary: {why}"))
     damaged = "; ".join(map(str, damage))
-    if not salvage.channels:
+    if not salvage.channels and not salvage.metadata:
         raise RecordingError(f"{path}: nothing recoverable (no intact channel record in the chunks or the "
-                             f"summary); {damaged}")
+                             f"summary, no manifest); {damaged}")
+    if not salvage.channels:  # killed before its first chunk was written: the manifest, no messages
+        damage.append(Damage(0, 0, "no complete chunk: no messages"))
+        damaged = "; ".join(map(str, damage))
     messages = sorted((m for m in salvage.messages if m.channel_id in salvage.channels),
                       key=lambda m: (m.log_time, m.channel_id, m.sequence))
     _write(out, rrd, salvage, messages)
