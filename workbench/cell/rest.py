@@ -51,7 +51,7 @@ class Resting:
             elif name in self.asleep:
                 if self._approached(name, body):
                     self.wake(name)
-            elif self._lies_still(body):
+            elif not self._moving(body, -1):
                 self.still[name] = self.still.get(name, 0.0) + self.dt
                 if self.still[name] >= self.after - 1e-9:
                     self._sleep(name, body)
@@ -84,10 +84,6 @@ class Resting:
         sleeping = self.asleep.get(name)
         return list(sleeping.supports) if sleeping else []
 
-    def _lies_still(self, body: int) -> bool:
-        v, w = p.getBaseVelocity(body, physicsClientId=self.client)
-        return math.hypot(*v) < self.speed and math.degrees(math.hypot(*w)) < self.speed
-
     def _sleep(self, name: str, body: int) -> None:
         """Weld the part to what carries most of it, unless something presses on it from above
         (a needle dispensing on it: it acts on the part, and the part must answer)."""
@@ -119,11 +115,11 @@ class Resting:
     def _approached(self, name: str, body: int) -> bool:
         """Something other than the part and what it touched within ``margin`` of its bounding box,
         or one of those (but its carrier) moving: a finger opening, a neighbour pushed."""
-        carrier, *others = self.asleep[name].supports
-        if any(self._moving(b, link) for b, link in others):
+        supports = self.asleep[name].supports
+        if any(self._moving(b, link) for b, link in supports[1:]):  # all but its carrier
             return True
         lo, hi = p.getAABB(body, -1, physicsClientId=self.client)
         lo, hi = [v - self.margin for v in lo], [v + self.margin for v in hi]
         near = p.getOverlappingObjects(lo, hi, physicsClientId=self.client) or ()
-        touched = {b for b, _ in self.asleep[name].supports}
+        touched = {b for b, _ in supports}
         return any(b != body and b not in touched for b, _ in near)
