@@ -55,6 +55,13 @@ def test_a_failed_stage_skips_the_rest_of_its_chain(tmp_path):
     assert "| pick_insert | report | 0.0 | skipped |" in table([chain], 1.0)
 
 
+def test_two_runs_started_in_the_same_second_get_folders_of_their_own(tmp_path):
+    first, second = (plan([Protocol("amp_hmm")], "quick", tmp_path / "rec", tmp_path / "reports", "now")[0]
+                     for _ in range(2))
+    assert first.run_dir.name == "reproduce_quick_now" and second.run_dir.name == "reproduce_quick_now-1"
+    assert first.run_dir.is_dir() and second.run_dir.is_dir()
+
+
 def test_record_and_evaluate_stages_get_their_share_of_the_cores(tmp_path):
     (chain,) = plan([Protocol("amp_hmm")], "quick", tmp_path / "rec", tmp_path / "reports", "now", stage_jobs=1)
     jobs = {s.stage: [a for a in s.args if a.startswith("jobs=")] for s in chain.stages}

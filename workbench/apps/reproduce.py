@@ -25,7 +25,7 @@ from workbench.errors import ConfigError
 from workbench.experiment import Protocol, experiments, register_configs
 from workbench.jobserver import JobServer
 from workbench.parallel import cores, resolve_jobs
-from workbench.record.rundir import RunDir
+from workbench.record.rundir import RunDir, claim_dir
 
 register_configs()
 SIZES = ("quick", "full")
@@ -55,11 +55,13 @@ PARALLEL_STAGES = ("record", "evaluate")  # the stages whose units (demos, evalu
 
 def plan(protocols: list[Protocol], size: str, recordings_dir: Path, reports_dir: Path, stamp: str,
          stage_jobs: int = 0) -> list[Chain]:
-    """Each preset's stages; ``stage_jobs`` > 0: the ``jobs=`` of its record and evaluate stages (at
-    most: beyond their first unit, they run as many as the jobserver has cores free)."""
+    """Each preset's stages, in a run folder claimed for it (``reproduce_<size>_<stamp>``, or with a
+    ``-N`` suffix where another run took that name: ``claim_dir``); ``stage_jobs`` > 0: the
+    ``jobs=`` of its record and evaluate stages (at most: beyond their first unit, they run as many
+    as the jobserver has cores free)."""
     chains = []
     for protocol in protocols:
-        run_dir = recordings_dir / protocol.preset / f"reproduce_{size}_{stamp}"
+        run_dir = Path(claim_dir(recordings_dir / protocol.preset / f"reproduce_{size}_{stamp}"))
         chain = Chain(protocol, run_dir)
         for stage, args in protocol.commands(size, run_dir, reports_dir):
             if stage_jobs and stage in PARALLEL_STAGES:
