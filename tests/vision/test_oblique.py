@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 
 from tests.vision import test_features as scene
@@ -64,3 +65,50 @@ def test_centre_features_obey_the_epipolar_constraint(oblique):
         assert abs(silhouettes) > 8.0, (pose, silhouettes)
         truth = F.ground_truth(cams[1], sleeve, "bottom", point="centre")
         assert abs(f2.v - truth.v - F.RENDER_OFFSET[1]) < 2.0 and abs(f2.u - truth.u - F.RENDER_OFFSET[0]) < 1.0
+
+
+def test_the_trackers_expect_the_commanded_moves(oblique):
+    """A pose-alignment step moves the objects in the images by what the controllers predict
+    (``image_motion``: the calibrated cameras and manipulator 3's kinematics), within a pixel; told
+    so (``TwoViews.expect``), the trackers keep both objects through a 2.3° attitude step (-1° to 1.3°) (the jump
+    that lost the cavity's top out of its ROI, README) together with a 0.3 mm move of the sleeve."""
+    from workbench.control.visual import AttitudeController, PositionController, triangulate
+    from workbench.vision.objects import TwoViews
+
+    cams = [oblique.cameras[v] for v in scene.VIEWS]
+    Ps = [projection(c) for c in cams]
+    gap0 = scene.home_gap(oblique)
+    sleeve, cavity, m3 = oblique.parts["sleeve"], oblique.parts["cavity"], oblique.manipulators["m3"]
+    start, step, dq = (0.2, -0.3, 1.2, -1.0, 0.0), (0.3, -0.2, 0.2), (2.3, 0.0)
+    scene.place(oblique, gap0, *start)
+    vision = TwoViews(cams)
+    vision.start(sleeve, cavity)
+    values = vision.read([scene.render(oblique)[v] for v in scene.VIEWS])
+    assert values is not None
+    def centres():  # the end faces' centres projected from the parts' poses: the points that move
+        out = {}
+        for key, part, end in (("Ip1", sleeve, "bottom"), ("Ip2", cavity, "top")):
+            truths = [F.ground_truth(cam, part, end, point="centre") for cam in cams]
+            out[key] = [c for g in truths for c in (g.u, g.v)]
+        return out
+
+    before = centres()
+    q = [s.target / s.scale for s in m3.servos]
+    X2 = triangulate(*Ps, values["Ip2"][:2], values["Ip2"][2:])
+    motion1 = PositionController(*Ps).image_motion(values["Ip1"], step)
+    motion2 = AttitudeController(*Ps, m3.cfg).image_motion(q, X2, dq)
+    x, y, gap, rx, ry = start
+    scene.place(oblique, gap0, x + step[0], y + step[1], gap + step[2], rx + dq[0], ry + dq[1])
+    after = centres()
+    for key, predicted in (("Ip1", motion1), ("Ip2", motion2)):
+        moved = np.subtract(after[key], before[key])
+        assert np.abs(moved - predicted).max() < 1.0, (key, moved, predicted)
+    assert np.abs(motion2).max() > 10.0  # a move beyond the ROIs' margins
+    vision.expect(1, motion1)
+    vision.expect(2, motion2)
+    values = vision.read([scene.render(oblique)[v] for v in scene.VIEWS])
+    assert values is not None
+    after = vision.truth(sleeve, cavity)  # what the trackers measure (a level rim: the silhouette's end)
+    offset = np.tile(F.RENDER_OFFSET, 2)
+    for key in ("Ip1", "Ip2"):  # found where they are, within the features' tolerances (test_features)
+        assert np.abs(np.subtract(values[key], np.add(after[key], offset))).max() < 2.5, (key, values[key], after[key])

@@ -58,6 +58,12 @@ class PositionController:
         J = image_jacobian(self.Ps, X)
         return self.gain * np.linalg.lstsq(J, reference - measured, rcond=None)[0]
 
+    def image_motion(self, measured, step) -> np.ndarray:
+        """Where a move ``step`` (mm) takes object 1's end in the images: Δ[u1, v1, u2, v2] px."""
+        measured = np.asarray(measured, float)
+        X = triangulate(*self.Ps, measured[:2], measured[2:])
+        return np.r_[[project(P, X + np.asarray(step, float)) - project(P, X) for P in self.Ps]].ravel()
+
 
 class AttitudeController:
     """Turns object 2's rotation axes so that its axis angles in the two images go to the
@@ -83,3 +89,13 @@ class AttitudeController:
             J[:, j] = (self._angles(dq, point) - base) / delta
         error = np.asarray(reference, float) - np.asarray(measured, float)
         return self.gain * np.linalg.lstsq(J, error, rcond=None)[0]
+
+    def image_motion(self, q, point, dq) -> np.ndarray:
+        """Where turning the axes by ``dq`` (deg, as ``step`` returns) from ``q`` takes a world point
+        ``point`` (mm) held by the manipulator: Δ[u1, v1, u2, v2] px (forward kinematics)."""
+        q, point = np.asarray(q, float), np.asarray(point, float)
+        moved = q.copy()
+        moved[self.axes] += np.asarray(dq, float)
+        (p0, r0), (p1, r1) = self.kin.forward(q), self.kin.forward(moved)
+        X = p1 + r1 @ r0.T @ (point - p0)
+        return np.r_[[project(P, X) - project(P, point) for P in self.Ps]].ravel()

@@ -72,6 +72,15 @@ class TwoViews:
             out[f"Id{k + 1}"] = [view[k].theta for view in features]
         return out
 
+    def expect(self, obj: int, motion) -> None:
+        """Move object ``obj``'s (1 or 2) ROIs by the image motion Δ[u1, v1, u2, v2] px that a
+        commanded move will cause (the controllers' ``image_motion``), so that a step larger than
+        the ROIs' margins does not lose it."""
+        motion = np.asarray(motion, float).reshape(2, 2)
+        for trackers, (du, dv) in zip(self.trackers, motion):
+            t = trackers[obj - 1]
+            t.centre = (t.centre[0] + du, t.centre[1] + dv)
+
     def truth(self, part1, part2) -> dict:
         """The same variables from the parts' poses (``features.ground_truth``)."""
         feats = [[truth(cam, part, end) for part, end in zip((part1, part2), ENDS)] for cam in self.cameras]

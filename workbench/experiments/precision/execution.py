@@ -198,12 +198,14 @@ class SkillExecutor:
             ref = {"ref_Ip1": px.tolist(), "ref_Id2": theta.tolist(), "ref_xi": (x_next + target).tolist()}
             step = position.step(values["Ip1"], px)
             self._move(mover, **dict(zip("xyz", step)))
+            self.vision.expect(1, position.image_motion(values["Ip1"], step))
             if attitude is not None:
                 m3 = cell.manipulators["m3"]
                 q = [s.target / s.scale for s in m3.servos]
                 X2 = triangulate(*Ps, values["Ip2"][:2], values["Ip2"][2:])
                 dq = attitude.step(q, X2, values["Id2"], theta)
                 self._move("m3", rx=dq[0], ry=dq[1])
+                self.vision.expect(2, attitude.image_motion(q, X2, dq))
             self._wait(tick, action.controllers)
         return {"ok": False, "steps": ev.max_steps, "error": f"not converged in {ev.max_steps} steps"}
 
