@@ -414,6 +414,28 @@ def test_defocus_blurs_only_each_levels_box_as_a_whole_image_blur_would(precisio
     assert np.array_equal(side._defocus(img, depth.astype(np.float32)), expected)
 
 
+def test_a_window_is_the_whole_images_region(precision_cell):
+    """A region-of-interest readout (``render(window=...)``) gives the whole image's pixels there:
+    in focus and with the microscope 1 mm out of focus (each pixel then blurred from neighbours
+    outside the window), in the middle and at the image's edges; the renderer's rounding differs in
+    at most 1 gray level on a few edge pixels."""
+    side, focus = precision_cell.cameras["side"], precision_cell.manipulators["focus_side"]
+    windows = [(100, 60, 260, 200), (0, 0, 64, 48), (250, 190, 320, 240), (0, 0, 320, 240)]
+    for f in (0.0, -1.0):
+        focus.move(f=f)
+        precision_cell.settle(1.0)
+        whole = side.render(precision_cell.lights).astype(int)
+        for u0, v0, u1, v1 in windows:
+            window = side.render(precision_cell.lights, window=(u0, v0, u1, v1)).astype(int)
+            diff = np.abs(window - whole[v0:v1, u0:u1])
+            assert window.shape == (v1 - v0, u1 - u0, 3) and diff.max() <= 1, (f, (u0, v0, u1, v1), diff.max())
+            assert (diff.max(axis=2) > 0).mean() < 0.002, (f, (u0, v0, u1, v1))
+    focus.move(f=0.0)
+    precision_cell.settle(1.0)
+    with pytest.raises(ValueError, match="window"):
+        side.render(precision_cell.lights, window=(300, 0, 340, 10))
+
+
 def test_bad_precision_config(config):
     cfg = config("experiment=precision_align", "cell.dispensers.glue.tool=nozzle")
     with pytest.raises(ConfigError, match="cell.dispensers.glue.tool"):

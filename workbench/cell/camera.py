@@ -95,26 +95,28 @@ class Camera:
         uv = pts[:, :3] @ self.K.T
         return uv[:, :2] / uv[:, 2:3]
 
-    def render(self, lights: dict[str, "Light"], own_lights: bool = True) -> np.ndarray:
+    def render(self, lights: dict[str, "Light"], own_lights: bool = True, window=None) -> np.ndarray:
         """An RGB image (H, W, 3) uint8 lit by the cell's lights: those of ``cfg.lights`` if given
-        (and ``own_lights``), else all of ``lights``."""
+        (and ``own_lights``), else all of ``lights``. ``window`` (u0, v0, u1, v1) px: only that
+        region of the image, as a camera's region-of-interest readout (an off-axis frustum of the
+        same optics, defocused with the neighbours its blur reaches): the same pixels as the whole
+        image's, up to the renderer's rounding (tests/cell/test_cell.py); the noise is the window's own."""
         self._follow()
         if self.cfg.lights and own_lights:
             lights = {name: lights[name] for name in self.cfg.lights}
+        u0, v0, u1, v1 = self._check_window(window)
         shading = combine_lights(lights)
         if shading["lightDiffuseCoeff"] + shading["lightAmbientCoeff"] == 0:  # no light: a black image
-            return np.zeros((self.height, self.width, 3), np.uint8)
-        k = self.cfg.supersample
-        _, _, rgba, depth, _ = p.getCameraImage(k * self.width, k * self.height, self.view, self.proj,
-                                                renderer=self.renderer, shadow=0, **shading,
-                                                physicsClientId=self.client)
-        img = np.asarray(rgba, dtype=np.uint8).reshape(k * self.height, k * self.width, 4)[:, :, :3]
-        depth = np.asarray(depth, np.float32).reshape(k * self.height, k * self.width)
-        if k > 1:  # each pixel the mean of its k x k samples
-            img = cv2.resize(img, (self.width, self.height), interpolation=cv2.INTER_AREA)
-            depth = cv2.resize(depth, (self.width, self.height), interpolation=cv2.INTER_AREA)
-        if self.cfg.focus_distance > 0 and self.cfg.blur_per_mm > 0:
+            return np.zeros((v1 - v0, u1 - u0, 3), np.uint8)
+        if self.cfg.mirror:  # rendered unmirrored, flipped at the end
+            u0, u1 = self.width - u1, self.width - u0
+        defocus = self.cfg.focus_distance > 0 and self.cfg.blur_per_mm > 0
+        pad = self.BLUR_REACH if defocus and window is not None else 0
+        box = (max(0, u0 - pad), max(0, v0 - pad), min(self.width, u1 + pad), min(self.height, v1 + pad))
+        img, depth = self._rendered(box, shading)
+        if defocus:
             img = self._defocus(img, depth)
+        img = img[v0 - box[1]:v1 - box[1], u0 - box[0]:u1 - box[0]]
         if self.renderer != p.ER_TINY_RENDERER:  # the OpenGL path ignores light parameters
             img = np.clip(img * min(1.0, shading["lightDiffuseCoeff"] + shading["lightAmbientCoeff"]), 0, 255)
         if self.cfg.mirror:
@@ -123,8 +125,38 @@ class Camera:
             img = img + self.rng.normal(0.0, self.cfg.noise_std, img.shape)
         return np.clip(img, 0, 255).astype(np.uint8)
 
+    def _check_window(self, window) -> tuple[int, int, int, int]:
+        if window is None:
+            return 0, 0, self.width, self.height
+        u0, v0, u1, v1 = (int(x) for x in window)
+        if not (0 <= u0 < u1 <= self.width and 0 <= v0 < v1 <= self.height):
+            raise ValueError(f"camera {self.name}: window {tuple(window)} is not inside its "
+                             f"{self.width} x {self.height} image (u0 < u1 <= width, v0 < v1 <= height)")
+        return u0, v0, u1, v1
+
+    def _rendered(self, box, shading) -> tuple[np.ndarray, np.ndarray]:
+        """Colour and depth buffer of the unmirrored image's region ``box`` (u0, v0, u1, v1), each
+        pixel the mean of its supersample x supersample samples."""
+        u0, v0, u1, v1 = box
+        proj = self.proj
+        if box != (0, 0, self.width, self.height):  # the full frustum's slice through those pixels
+            top = self.cfg.near * math.tan(math.radians(self.cfg.fov_y) / 2)
+            right = top * self.width / self.height
+            proj = p.computeProjectionMatrix(right * (2 * u0 / self.width - 1), right * (2 * u1 / self.width - 1),
+                                             top * (1 - 2 * v1 / self.height), top * (1 - 2 * v0 / self.height),
+                                             self.cfg.near, self.cfg.far, physicsClientId=self.client)
+        k, w, h = self.cfg.supersample, u1 - u0, v1 - v0
+        _, _, rgba, depth, _ = p.getCameraImage(k * w, k * h, self.view, proj, renderer=self.renderer, shadow=0,
+                                                **shading, physicsClientId=self.client)
+        img = np.asarray(rgba, dtype=np.uint8).reshape(k * h, k * w, 4)[:, :, :3]
+        depth = np.asarray(depth, np.float32).reshape(k * h, k * w)
+        if k > 1:
+            img = cv2.resize(img, (w, h), interpolation=cv2.INTER_AREA)
+            depth = cv2.resize(depth, (w, h), interpolation=cv2.INTER_AREA)
+        return img, depth
 
     BLUR_LEVELS = (0.0, 0.5, 1.0, 2.0, 4.0, 8.0)  # px of sigma; a pixel takes the nearest level
+    BLUR_REACH = int(np.ceil(4 * BLUR_LEVELS[-1])) + 1  # px: how far the widest blur reaches
 
     def _defocus(self, img: np.ndarray, depth_buffer: np.ndarray) -> np.ndarray:
         """Depth of field: blur each pixel by how far its surface lies outside the sharp zone
@@ -142,7 +174,7 @@ class Camera:
                 # blur only the box of this level's pixels, widened by the kernel's reach: inside
                 # the image that box sees the same pixels as a whole-image blur, at its edges the
                 # same reflected border, so the result is the same
-                reach = int(np.ceil(4 * levels[i])) + 1
+                reach = int(np.ceil(4 * levels[i])) + 1  # as BLUR_REACH, for this level
                 r0, r1 = max(0, rows[0] - reach), min(img.shape[0], rows[-1] + 1 + reach)
                 c0, c1 = max(0, cols[0] - reach), min(img.shape[1], cols[-1] + 1 + reach)
                 blurred = cv2.GaussianBlur(img[r0:r1, c0:c1], (0, 0), float(levels[i]))
