@@ -180,8 +180,14 @@ def test_console_in_a_real_terminal_keeps_the_demonstration_when_stopped(tmp_pat
         assert len(list(rec.messages("/demo/state"))) == 2  # t = 0 and after the jog
     check = subprocess.run([str(VENV_BIN / "rerun"), "mcap", "check", str(mcap)], capture_output=True, text=True)
     assert check.returncode == 0, check.stdout
-    assert "/teleop/input" in rr.chunk.RrdReader(mcap.with_suffix(".rrd")).stream().collect().reader(
-        index="step").to_pandas().columns.str.split(":").str[0].tolist()
+    rrd = mcap.with_suffix(".rrd")
+    store = rr.chunk.RrdReader(rrd).stream().collect()
+    # seen once in a loaded `make test` (load ~7-10, both cases): the .rrd held no /teleop/input, once
+    # no step timeline at all, while the MCAP was complete; not reproduced alone. What it holds, if so:
+    held = (f"{rrd.stat().st_size} bytes, holding:\n{store.summary()[-3000:]}\nthe console's last output: "
+            f"{ESCAPES.sub(b'', terminal.tail)[-600:]!r}")
+    schema = store.schema()
+    assert "/teleop/input" in schema.entity_paths() and "step" in [c.name for c in schema.index_columns()], held
 
 
 def _free_port() -> int:
