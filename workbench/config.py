@@ -173,6 +173,10 @@ class RecordConfig:
     rerun_compact: bool = True  # compact each .rrd when it is closed (`rerun rrd optimize`, ~0.1 s a demo)
     chunk_size: int = 1024 * 1024  # bytes per zstd chunk in the MCAP file
     queue_size: int = 256  # samples buffered for the writer thread
+    # where the cameras with a rate are rendered: process (a render process holding a mirror of the
+    # cell, beside the simulation: the same images) | inline (in the simulation's process). Cameras
+    # read on demand (rate 0, a teacher's capture) render in the simulation's process either way
+    render: str = "process"
 
 
 @dataclass

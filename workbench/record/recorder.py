@@ -20,9 +20,11 @@ from tqdm import tqdm
 
 from workbench.cell import Cell
 from workbench.cell.cell import check_physics
+from workbench.cell.mirror import PoseState
 from workbench.errors import ConfigError, DemoFailed, RecordingExists
 from workbench.parallel import StopRequest, resolve_jobs, run_parallel, stop_between_steps
 from workbench.record.manifest import build_manifest
+from workbench.record.render import placeholder
 from workbench.record.rundir import RunDir, ensure_new
 from workbench.record.writer import Writer
 from workbench.units import M_PER_UNIT, N_PER_UNIT, NM_PER_UNIT, NS_PER_S
@@ -54,16 +56,26 @@ def scene_payload(cell: Cell) -> list[dict]:
     return out
 
 
-class Sampler:
-    """Snapshots the cell into topic payloads, each at its own period (in physics steps)."""
+RENDER = ("process", "inline")  # record.render
 
-    def __init__(self, cell: Cell, rates, writer: Writer):
+
+class Sampler:
+    """Snapshots the cell into topic payloads, each at its own period (in physics steps).
+
+    ``render="process"``: the cameras with a rate are rendered by the writer's render process
+    (``Writer.open_render`` must have been given this cell's config and seed), which is sent the
+    cell's ``PoseState`` at each frame due; ``inline``: here."""
+
+    def __init__(self, cell: Cell, rates, writer: Writer, render: str = "inline"):
+        if render not in RENDER:
+            raise ConfigError("record.render", f"got {render!r}, expected {' or '.join(RENDER)}")
         self.cell, self.writer = cell, writer
         dt = cell.dt
         self.state_every = _period(rates.state, dt, "record.rates.state")
         self.wrench_every = _period(rates.wrench, dt, "record.rates.wrench")
         self.camera_every = {n: _period(c.cfg.rate, dt, f"cell.cameras.{n}.rate")
                              for n, c in cell.cameras.items() if c.cfg.rate != 0}  # rate 0: on demand
+        self.pose_state = PoseState(cell) if render == "process" and self.camera_every else None
 
     def now(self) -> tuple[int, int]:
         step = self.cell.step_count
@@ -88,20 +100,35 @@ class Sampler:
                     payload |= {k: float(v) * NM_PER_UNIT for k, v in zip(("tx", "ty", "tz"), w[3:])}
                     payload["frame"] = s.frame  # the sensor (palm) frame on /tf
                     self.emit(f"/wrench/{s.name}{suffix}", payload)
-        for name, every in self.camera_every.items():
-            if step % every == 0:
+        due = [name for name, every in self.camera_every.items() if step % every == 0]
+        if due and self.pose_state is not None:
+            self.writer.render(step, self.pose_state.read(), due)
+            for name in due:
+                self.emit(f"/camera/{name}/image", placeholder(name))
+                self._calibration(name)
+        else:
+            for name in due:
                 self._image(name)
 
     def _image(self, name: str) -> np.ndarray:
         cam = self.cell.cameras[name]
+        if self.pose_state is not None and name in self.camera_every and cam.cfg.noise_std > 0:
+            raise ConfigError(f"cell.cameras.{name}.noise_std", "a camera with a rate and noise is rendered in "
+                              "the render process (record.render=process), its noise drawn there: captured "
+                              "here too, its noise would differ from an inline recording's; expected "
+                              "record.render=inline, or noise_std 0")
         image = cam.render(self.cell.lights)
         self.emit(f"/camera/{name}/image", {"image": image, "frame_id": f"camera/{name}",
                                             "format": cam.cfg.encoding, "quality": cam.cfg.jpeg_quality})
+        self._calibration(name)
+        return image
+
+    def _calibration(self, name: str) -> None:
+        cam = self.cell.cameras[name]
         P = np.c_[cam.K, np.zeros(3)]
         self.emit(f"/camera/{name}/calibration", {"frame_id": f"camera/{name}", "width": cam.width,
                                                   "height": cam.height, "K": cam.K.ravel().tolist(),
                                                   "P": P.ravel().tolist()})
-        return image
 
     def capture(self, names=None) -> dict[str, np.ndarray]:
         """Render and record the on-demand cameras (rate 0), or ``names``, now; returns the images
@@ -124,10 +151,11 @@ def record_demo(cfg, demo: int, stem: Path, writer: Writer, teacher, progress=No
     seed = int(cfg.seed)
     config_yaml = OmegaConf.to_yaml(cfg, resolve=True)
     cell_cfg, make_teacher = teacher
-    cell = Cell(cfg.physics, cell_cfg, seed=int(np.random.default_rng([seed, demo]).integers(2**31)))
+    cell_seed = int(np.random.default_rng([seed, demo]).integers(2**31))
+    cell = Cell(cfg.physics, cell_cfg, seed=cell_seed)
     try:
+        sampler = Sampler(cell, cfg.record.rates, writer, cfg.record.render)  # before the teacher moves anything
         teacher = make_teacher(cell, np.random.default_rng([seed, demo, 1]), stem)
-        sampler = Sampler(cell, cfg.record.rates, writer)
         if hasattr(teacher, "capture"):  # a teacher that looks through on-demand cameras
             teacher.capture = sampler.capture
         specs = []
@@ -143,6 +171,8 @@ def record_demo(cfg, demo: int, stem: Path, writer: Writer, teacher, progress=No
         for spec in specs:
             ensure_new(spec["path"])  # the sinks open them exclusively, too
         writer.open(specs)
+        if sampler.pose_state is not None:
+            writer.open_render(cfg.physics, cell_cfg, cell_seed)
         outcome, result = "success", {}
         try:
             sampler.emit("/events", {"event": "demo_start", "demo": demo, "seed": seed})

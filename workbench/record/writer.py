@@ -21,6 +21,7 @@ import numpy as np
 
 from workbench.errors import RecordingError
 from workbench.record.mcap_sink import McapSink
+from workbench.record.render import RENDERED, RenderedImages, RenderProcess, portable
 from workbench.record.rerun_sink import RerunSink
 
 
@@ -63,8 +64,9 @@ def _rss() -> int:
         return 0
 
 
-def _writer_main(conn, replies, queue_size: int) -> None:
-    """The writer process: opens sinks, encodes images, writes samples, closes on request.
+def _writer_main(conn, replies, images, queue_size: int) -> None:
+    """The writer process: opens sinks, encodes images, writes samples, closes on request; an
+    image the render process makes (``render.py``) is taken from ``images`` where its place is.
 
     It ignores SIGINT/SIGTERM (the parent decides when a recording ends) and closes its files
     cleanly if the parent dies (its end of the pipe then reads EOF). A file that cannot be written
@@ -74,6 +76,7 @@ def _writer_main(conn, replies, queue_size: int) -> None:
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
     inbox: queue.Queue = queue.Queue(maxsize=queue_size)  # full -> the pipe fills -> the sim waits
     threading.Thread(target=_drain, args=(conn, inbox), daemon=True).start()
+    rendered = RenderedImages(images)
     replies.send(("ready", None))
     sinks: list = []
     while True:
@@ -83,7 +86,11 @@ def _writer_main(conn, replies, queue_size: int) -> None:
                 sinks = [_open_sink(spec) for spec in msg[1]]
             elif msg[0] == "data":
                 for topic, t_ns, step, payload in msg[1]:
-                    if isinstance(payload, dict) and "image" in payload:
+                    if isinstance(payload, dict) and RENDERED in payload:
+                        payload = rendered.take(payload[RENDERED], step)
+                        if payload is None:  # the render process died: the simulation says so
+                            continue
+                    elif isinstance(payload, dict) and "image" in payload:
                         payload = {"frame_id": payload["frame_id"], "format": payload["format"],
                                    "data": encode_image(payload["image"], payload["format"], payload["quality"])}
                     for sink in sinks:
@@ -121,7 +128,13 @@ class Writer:
 
     A failure (the writer died, a file could not be written) is a ``RecordingError`` naming the
     writer and the files' folder; it is kept, later samples are dropped and ``close_files``
-    raises it again, so a demonstration's own clean-up cannot hide it."""
+    raises it again, so a demonstration's own clean-up cannot hide it.
+
+    The cameras with a rate can be rendered in a render process (``open_render``, ``render``:
+    ``render.py``), started with the first recording that asks, whose images go straight to the
+    writer process. If it dies, the next ``render`` raises a ``RecordingError`` naming it, and
+    ``close_files`` still finalizes the files (every sample but the missing images), then
+    raises it again."""
 
     MAX_BACKLOG = 256  # batches held back while the writer starts (~4 s of simulation, ~20 MB)
     WEAR = 0.05  # growth of the writer's memory after which ``worn`` says to replace it
@@ -130,12 +143,16 @@ class Writer:
         ctx = mp.get_context("spawn")
         receiver, self.conn = ctx.Pipe(duplex=False)
         self.replies, sender = ctx.Pipe(duplex=False)
-        self.proc = ctx.Process(target=_writer_main, args=(receiver, sender, queue_size), daemon=True,
+        images, self._images = ctx.Pipe(duplex=False)  # render process -> writer
+        self.proc = ctx.Process(target=_writer_main, args=(receiver, sender, images, queue_size), daemon=True,
                                 name="workbench-writer")
         with _spawn_start_method():
             self.proc.start()
         receiver.close()  # the child holds the only read end: its EOF means we are gone
         sender.close()  # ... and the only write end of the replies: their EOF means it is gone
+        images.close()
+        self.renderer: RenderProcess | None = None  # started by the first open_render
+        self.render_failure: RecordingError | None = None
         self.queue_size, self.batch_size, self.batch = queue_size, batch, []
         # until the child has started (~1 s of imports) messages wait here, so the simulation
         # does not stall on a full pipe
@@ -183,12 +200,28 @@ class Writer:
         return (f"; `workbench recover {mcaps[0]}` rebuilds it with every complete chunk" if mcaps else "")
 
     def _died(self) -> "RecordingError":
-        self.proc.join(timeout=1.0)
-        code = self.proc.exitcode
-        how = (f"killed by {signal.Signals(-code).name}" if code is not None and code < 0 else
-               f"exit code {code}" if code is not None else "its pipe closed")
-        return RecordingError(f"the recording writer process (pid {self.proc.pid}) died ({how}) "
+        return RecordingError(f"the recording writer process (pid {self.proc.pid}) died ({ended_how(self.proc)}) "
                               f"{self._where()}{self._recover_hint()}")
+
+    def open_render(self, physics, cell, seed: int) -> None:
+        """The render process builds its mirror of the cell of the next recording:
+        ``Cell(physics, cell, seed)``, as the simulation built its own."""
+        if self.renderer is None:
+            self.renderer = RenderProcess(self._images)
+        self._render_send(("open", portable(physics), portable(cell), seed))
+
+    def render(self, step: int, state, cameras: list[str]) -> None:
+        """Render ``cameras`` in the render process with the cell in ``state`` (its
+        ``PoseState.read()``); put ``render.placeholder(camera)`` where each image belongs."""
+        self._render_send(("render", step, state, cameras))
+
+    def _render_send(self, msg) -> None:
+        if self.render_failure is None and (not self.renderer.send(msg) or self.renderer.died()):
+            self.render_failure = RecordingError(
+                f"{self.renderer.died() or 'the render process is gone'} {self._where()}: the images from "
+                f"then on are missing, the files hold every other sample")
+        if self.render_failure is not None:
+            raise self.render_failure
 
     def _wait(self, kind: str) -> None:
         """Handle the writer's replies until one of ``kind``; a dead writer raises."""
@@ -261,8 +294,16 @@ class Writer:
         self.wait_ready()  # a demo shorter than the writer's start-up: its backlog goes with the close
         self._send(("close",))
         self._wait("closed")
+        if self.render_failure is not None:
+            raise self.render_failure
+        if self.renderer is not None:
+            self.renderer.send(("close",))  # its mirror, until the next open_render
 
     def shutdown(self) -> None:
+        if self.renderer is not None:
+            self.renderer.shutdown()
+        else:
+            self._images.close()
         if self.proc.is_alive():
             try:
                 self.conn.send(("exit",))  # after what it was sent (a dead pipe: it is gone already)
@@ -275,7 +316,7 @@ class Writer:
     def renewed(self) -> "Writer":
         """This writer, or a new one in its place (this one shut down) once it is ``worn`` or
         failed; between takes. The new one starts beside the next take's simulation."""
-        if not self.worn() and self.failure is None and self.proc.is_alive():
+        if not self.worn() and self.failure is None and self.render_failure is None and self.proc.is_alive():
             return self
         self.shutdown()
         return Writer(self.queue_size, self.batch_size)
@@ -285,6 +326,14 @@ class Writer:
 
     def __exit__(self, *exc):
         self.shutdown()
+
+
+def ended_how(proc) -> str:
+    """How a child process ended: killed by a signal, an exit code, or its pipe closed."""
+    proc.join(timeout=1.0)
+    code = proc.exitcode
+    return (f"killed by {signal.Signals(-code).name}" if code is not None and code < 0 else
+            f"exit code {code}" if code is not None else "its pipe closed")
 
 
 @contextmanager
