@@ -4,17 +4,26 @@ sizes `workbench reproduce` runs), measured in one run.
 Per preset (default: every preset with a protocol) at ``--size`` (quick, as `make demo`):
 
 * ``record``, in this process, serial (``jobs=1`` where the config has it): wall time, this
-  process's CPU (the simulation: physics, teacher, rendering, sampling) and its children's (the
-  writer process: MCAP and Rerun), simulated seconds per wall second, physics steps per second;
-* the same cell stepped bare (``Cell.step`` only: no teacher, no cameras, nothing recorded) for as
-  many steps, in this run: steps per second, and the recorded loop's steps/s as a fraction of it
-  (the goal: >= 0.8);
+  process's CPU (the simulation: physics, teacher, on-demand rendering, sampling) and its
+  children's (the writer process: MCAP and Rerun; the render process: the cameras with a rate,
+  ``record.render=process``), simulated seconds per wall second, physics steps per second;
+* the physics share of the recording loop, the goal's measure: the demos' tick loops (each
+  teacher's ``run``) timed, and the ``Cell.step`` calls inside them (wrapped here, in the bench
+  only): the loop's steps/s against the same steps stepped bare, i.e. the time inside
+  ``Cell.step`` over the loop's (the goal: >= 0.8); also the wait for the writer (and the render
+  process) to finish each demo's files after its loop (``close``: work the loop left behind it in
+  the pipes), and the share with that wait counted in the loop (``+close``);
+* the cell at rest (demo 0's cell as built, the run's seed) stepped bare for as many steps, in this
+  run, and the recorded stage's steps/s as a fraction of it: not the same workload (no arm moves,
+  other contacts), kept for comparison with earlier figures;
 * ``learn``, ``evaluate``, ``report``: the `workbench` commands of the protocol, wall and CPU time
   (their library imports included: each is a new process).
 
-The writer's share of a core is its CPU seconds over the record stage's wall seconds.
+The writer's (and the render process's) share of a core is its CPU seconds over the record
+stage's wall seconds.
 
     .venv/bin/python bench/pipeline.py [--size quick|full] [--presets pick_insert amp_hmm] [--work DIR]
+        [--render process|inline] [--stages record learn evaluate report]
 """
 
 from __future__ import annotations
@@ -27,6 +36,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from contextlib import contextmanager
 from pathlib import Path
 
 
@@ -40,7 +50,10 @@ from omegaconf import OmegaConf  # noqa: E402
 from workbench.apps import CONF_DIR  # noqa: E402
 from workbench.cell import Cell  # noqa: E402
 from workbench.experiment import experiments, record, register_configs  # noqa: E402
+from workbench.record import recorder  # noqa: E402
+from workbench.record.render import RenderProcess  # noqa: E402
 from workbench.record.rundir import RunDir  # noqa: E402
+from workbench.record.writer import Writer  # noqa: E402
 
 WORKBENCH = str(Path(sys.executable).parent / "workbench")
 
@@ -51,26 +64,115 @@ def cpu() -> tuple[float, float]:
     return own.ru_utime + own.ru_stime, kids.ru_utime + kids.ru_stime
 
 
-def record_stage(args: list[str], run_dir: Path) -> dict:
-    """The protocol's record stage in this process: wall, simulation and writer CPU, steps."""
+class LoopClock:
+    """Wall seconds of the demos' tick loops (each teacher's ``run``), of the ``Cell.step`` calls
+    inside them and their number, of the ``Sampler.sample`` calls (every topic at its rate; with
+    ``record.render=inline`` the cameras with a rate too) and ``Sampler.capture`` calls (the
+    on-demand cameras a teacher reads) in them, of the writer's ``close_files`` after them, and
+    the render processes' CPU seconds (read as each is shut down): wrappers installed by the
+    bench, for the record stage only."""
+
+    def __init__(self):
+        self.loop = self.physics = self.sample = self.capture = self.close = self.render_cpu = 0.0
+        self.steps, self.inside = 0, False
+
+    def _timed(self, fn, total: str, count: bool = False):
+        """``fn`` adding its wall seconds to ``self.<total>`` when called inside a loop."""
+        clock = self
+
+        def timed(*args, **kwargs):
+            if not clock.inside:
+                return fn(*args, **kwargs)
+            t0 = time.perf_counter()
+            try:
+                return fn(*args, **kwargs)
+            finally:
+                setattr(clock, total, getattr(clock, total) + time.perf_counter() - t0)
+                clock.steps += count
+        return timed
+
+    def _timed_teacher(self, make):
+        clock = self
+
+        def make_timed(cell, rng, stem):
+            teacher = make(cell, rng, stem)
+            run = teacher.run
+
+            def run_timed(*args, **kwargs):
+                clock.inside, t0 = True, time.perf_counter()
+                try:
+                    return run(*args, **kwargs)
+                finally:
+                    clock.loop += time.perf_counter() - t0
+                    clock.inside = False
+            teacher.run = run_timed
+            return teacher
+        return make_timed
+
+    @contextmanager
+    def installed(self):
+        import psutil
+
+        clock = self
+        step, record_demo = Cell.step, recorder.record_demo
+        sample, capture = recorder.Sampler.sample, recorder.Sampler.capture
+        close_files, shutdown = Writer.close_files, RenderProcess.shutdown
+
+        def timed_demo(cfg, demo, stem, writer, teacher, *args, **kwargs):
+            cell_cfg, make = teacher
+            return record_demo(cfg, demo, stem, writer, (cell_cfg, clock._timed_teacher(make)), *args, **kwargs)
+
+        def timed_close(writer):
+            t0 = time.perf_counter()
+            try:
+                return close_files(writer)
+            finally:
+                clock.close += time.perf_counter() - t0
+
+        def counted_shutdown(render):
+            try:
+                times = psutil.Process(render.proc.pid).cpu_times()
+                clock.render_cpu += times.user + times.system
+            except psutil.Error:
+                pass
+            return shutdown(render)
+
+        Cell.step, recorder.record_demo = self._timed(step, "physics", count=True), timed_demo
+        recorder.Sampler.sample, recorder.Sampler.capture = self._timed(sample, "sample"), self._timed(capture, "capture")
+        Writer.close_files, RenderProcess.shutdown = timed_close, counted_shutdown
+        try:
+            yield self
+        finally:
+            Cell.step, recorder.record_demo = step, record_demo
+            recorder.Sampler.sample, recorder.Sampler.capture = sample, capture
+            Writer.close_files, RenderProcess.shutdown = close_files, shutdown
+
+
+def record_stage(args: list[str], run_dir: Path, render: str) -> dict:
+    """The protocol's record stage in this process: wall, simulation, writer and render CPU,
+    steps, the loop clock's figures."""
     overrides = [a for a in args[1:] if not a.startswith("hydra.")]
     with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
         cfg = compose("config", overrides=overrides)
-    if "jobs" in cfg:  # serial: the writer is then the only child process
+    if "jobs" in cfg:  # serial: the writer (and the render process) are then the only children
         cfg.jobs = 1
     cfg.record.rerun = True
+    cfg.record.render = render
     RunDir(run_dir).write_config(OmegaConf.to_yaml(cfg, resolve=True))  # as Hydra writes it: what learn reads
     (own0, kids0), t0 = cpu(), time.perf_counter()
-    run = record(cfg, run_dir)
+    with LoopClock().installed() as clock:
+        run = record(cfg, run_dir)
     wall = time.perf_counter() - t0
     own1, kids1 = cpu()
     steps = sum(int(d.get("steps", 0)) for d in run["demos"])
-    return {"wall": wall, "sim_cpu": own1 - own0, "writer_cpu": kids1 - kids0, "steps": steps,
-            "sim_s": steps * float(cfg.physics.dt), "cfg": cfg}
+    return {"wall": wall, "sim_cpu": own1 - own0, "writer_cpu": kids1 - kids0 - clock.render_cpu,
+            "render_cpu": clock.render_cpu, "steps": steps, "sim_s": steps * float(cfg.physics.dt), "cfg": cfg,
+            "loop": clock.loop, "loop_steps": clock.steps, "physics": clock.physics, "close": clock.close,
+            "sample": clock.sample, "capture": clock.capture}
 
 
-def bare_steps_per_s(cfg, steps: int) -> float:
-    """The same cell (demo 0's cell config, the run's seed) stepped ``steps`` times, nothing else."""
+def at_rest_steps_per_s(cfg, steps: int) -> float:
+    """Demo 0's cell as built (its config, the run's seed), at rest, stepped ``steps`` times, nothing else."""
     from workbench.experiment import for_config
 
     cell_cfg, _ = for_config(cfg).teacher(cfg, 0)
@@ -99,7 +201,11 @@ def main() -> None:
     ap.add_argument("--size", choices=("quick", "full"), default="quick")
     ap.add_argument("--presets", nargs="*", help="presets to run (default: every preset with a protocol)")
     ap.add_argument("--work", help="where the runs and reports go (default: a temporary folder)")
-    ap.add_argument("--bare-steps", type=int, default=3000, help="at most this many bare steps per cell")
+    ap.add_argument("--bare-steps", type=int, default=3000, help="at most this many at-rest steps per cell")
+    ap.add_argument("--render", choices=("process", "inline"), default="process",
+                    help="record.render of the record stage (default: process, the config's default)")
+    ap.add_argument("--stages", nargs="*", choices=("record", "learn", "evaluate", "report"),
+                    help="stages to run (default: all; learn and later read what record made)")
     args = ap.parse_args()
     register_configs()
     protocols = {p.preset: p for exp in experiments().values() for p in exp.protocols()}
@@ -112,25 +218,42 @@ def main() -> None:
     for preset in presets:
         run_dir, reports = work / "recordings" / preset, work / "reports"
         for stage, cmd in protocols[preset].commands(args.size, run_dir, reports):
+            if args.stages and stage not in args.stages:
+                continue
             if stage == "record":
-                r = record_stage(cmd, run_dir)
-                bare = bare_steps_per_s(r["cfg"], min(args.bare_steps, max(r["steps"], 1)))
-                rows.append({"preset": preset, "stage": stage, "wall": r["wall"], "cpu": r["sim_cpu"] + r["writer_cpu"],
-                             "sim_s": r["sim_s"], "steps_per_s": r["steps"] / r["wall"], "bare_steps_per_s": bare,
-                             "writer_share": r["writer_cpu"] / r["wall"]})
+                r = record_stage(cmd, run_dir, args.render)
+                rest = at_rest_steps_per_s(r["cfg"], min(args.bare_steps, max(r["steps"], 1)))
+                rows.append({"preset": preset, "stage": stage, "wall": r["wall"],
+                             "cpu": r["sim_cpu"] + r["writer_cpu"] + r["render_cpu"], "sim_s": r["sim_s"],
+                             "steps_per_s": r["steps"] / r["wall"], "at_rest_steps_per_s": rest,
+                             "loop_steps_per_s": r["loop_steps"] / r["loop"],
+                             "in_step_steps_per_s": r["loop_steps"] / r["physics"],
+                             "physics_share": r["physics"] / r["loop"], "loop": r["loop"], "close": r["close"],
+                             "physics_share_close": r["physics"] / (r["loop"] + r["close"]),
+                             "sample_share": r["sample"] / r["loop"], "capture_share": r["capture"] / r["loop"],
+                             "writer_share": r["writer_cpu"] / r["wall"], "render_share": r["render_cpu"] / r["wall"]})
             else:
                 rows.append({"preset": preset, "stage": stage, **command_stage(cmd)})
             print(f"  {preset} {stage}: {rows[-1]['wall']:.1f} s", flush=True)
-    print(f"\nbench/pipeline.py --size {args.size}: wall and CPU seconds per stage; record in this process "
-          f"(serial), bare = the same cell stepped alone in this run; work folder {work}")
-    print(f"{'preset':22} {'stage':9} {'wall s':>7} {'CPU s':>7} {'sim s':>6} {'sim/wall':>8} {'steps/s':>8} "
-          f"{'bare':>8} {'rec/bare':>8} {'writer':>7}")
+    print(f"\nbench/pipeline.py --size {args.size} --render {args.render}: wall and CPU seconds per stage; record "
+          f"in this process (serial); loop = the demos' tick loops, bare = the same steps inside Cell.step "
+          f"(share = bare time / loop time, the goal >= 0.8), close = waiting for the files after the loops "
+          f"(+close: the share with that wait in the loop), "
+          f"at rest = demo 0's cell as built stepped alone in this run; sample, capture: shares of the loop in "
+          f"Sampler.sample and Sampler.capture (the rest of the loop: the teacher's own code); writer, render: cores; "
+          f"load {os.getloadavg()[0]:.1f}; work folder {work}")
+    print(f"{'preset':20} {'stage':8} {'wall s':>6} {'CPU s':>6} {'sim s':>5} {'sim/wall':>8} {'steps/s':>7} "
+          f"{'loop':>6} {'bare':>6} {'share':>5} {'close s':>7} {'+close':>6} {'sample':>6} {'capture':>7} {'at rest':>7} "
+          f"{'/rest':>5} {'writer':>6} {'render':>6}")
     for r in rows:
-        line = f"{r['preset']:22} {r['stage']:9} {r['wall']:7.1f} {r['cpu']:7.1f}"
+        line = f"{r['preset']:20} {r['stage']:8} {r['wall']:6.1f} {r['cpu']:6.1f}"
         if r["stage"] == "record":
-            line += (f" {r['sim_s']:6.1f} {r['sim_s'] / r['wall']:8.2f} {r['steps_per_s']:8.0f} "
-                     f"{r['bare_steps_per_s']:8.0f} {r['steps_per_s'] / r['bare_steps_per_s']:8.2f} "
-                     f"{r['writer_share']:7.2f}")
+            line += (f" {r['sim_s']:5.1f} {r['sim_s'] / r['wall']:8.2f} {r['steps_per_s']:7.0f} "
+                     f"{r['loop_steps_per_s']:6.0f} {r['in_step_steps_per_s']:6.0f} {r['physics_share']:5.2f} "
+                     f"{r['close']:7.1f} {r['physics_share_close']:6.2f} {r['sample_share']:6.2f} "
+                     f"{r['capture_share']:7.2f} {r['at_rest_steps_per_s']:7.0f} "
+                     f"{r['steps_per_s'] / r['at_rest_steps_per_s']:5.2f} {r['writer_share']:6.2f} "
+                     f"{r['render_share']:6.2f}")
         print(line)
     total = sum(r["wall"] for r in rows)
     print(f"{'total':22} {'':9} {total:7.1f} {sum(r['cpu'] for r in rows):7.1f}")

@@ -131,7 +131,7 @@ cameras:
     up: [0.0, 0.0, 1.0]
     near: 40.0
     far: 400.0
-    rate: 0.0
+    rate: 2.0  # a monitoring view: a stream on a clock (the vision reads side and mid)
     encoding: png
     mount: focus_up/f
     lights: [ring]
@@ -144,7 +144,7 @@ cameras:
     fov_y: 30.0
     position: [90.0, -110.0, 70.0]
     target: [0.0, 0.0, 20.0]
-    rate: 0.0
+    rate: 2.0  # a monitoring view: a stream on a clock (the vision reads side and mid)
     lights: [room]
 lights:
   room: {direction: [0.3, -0.5, 1.0], intensity: 1.0}

@@ -67,7 +67,7 @@ def end_point(part, end: str) -> np.ndarray:
 
 def view_images(cell, capture) -> list[np.ndarray]:
     """Image 1 and image 2 now: through the recorder (``capture``, so they are recorded) or rendered."""
-    images = capture() if capture is not None else {v: cell.cameras[v].render(cell.lights) for v in VIEWS}
+    images = capture(VIEWS) if capture is not None else {v: cell.cameras[v].render(cell.lights) for v in VIEWS}
     return [images[v] for v in VIEWS]
 
 
