@@ -74,3 +74,17 @@ def test_record_render_must_be_process_or_inline(config, tmp_path):
 
     with pytest.raises(ConfigError, match=r"record.render: got 'gpu', expected process or inline"):
         record(config(*SHORT, "demos=1", "record.render=gpu"), tmp_path / "run")
+
+
+def test_a_precision_capture_renders_the_views_the_vision_reads_and_the_monitors_stream(config, tmp_path):
+    """A pose alignment: side and mid captured at each step of Algorithm 1, up and overview on
+    their 2 Hz clock (frames at every 500th step, step 0 included), in the render process."""
+    run = record(config("experiment=precision_align", "demos=1", "precision.full_demos=0", "jobs=1",
+                        "record.rerun=false"), tmp_path / "run")
+    steps = run["demos"][0]["steps"]
+    with Recording(tmp_path / "run" / "demo_000.mcap") as rec:
+        count = {v: rec.topics[f"/camera/{v}/image"].count for v in ("side", "mid", "up", "overview")}
+        up_times = [t for t, _ in rec.frames("up")]
+    assert count["side"] == count["mid"] > 5
+    assert count["up"] == count["overview"] == steps // 500 + 1
+    assert np.allclose(np.diff(up_times), 0.5)

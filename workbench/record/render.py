@@ -46,10 +46,10 @@ def placeholder(camera: str) -> dict:
     return {RENDERED: camera}
 
 
-def _render_main(requests, images) -> None:
+def _render_main(requests, images, acks) -> None:
     """Builds a mirror per recording (``open``), renders the cameras of each ``render`` request
-    into ``images`` as (camera, step, payload); a failure goes to the writer as ("error",
-    traceback), after which the process exits."""
+    into ``images`` as (camera, step, payload), then tells the simulation (``acks``); a failure
+    goes to the writer as ("error", traceback), after which the process exits."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
     from workbench.cell import Cell  # here: the spawned child imports the simulator only now
@@ -77,6 +77,7 @@ def _render_main(requests, images) -> None:
                     data = encode_image(cam.render(mirror.lights), cam.cfg.encoding, cam.cfg.jpeg_quality)
                     images.send((name, step, {"frame_id": f"camera/{name}", "format": cam.cfg.encoding,
                                               "data": data}))
+                acks.send(step)
             elif msg[0] == "close" and mirror is not None:
                 mirror.close()
                 mirror = None
@@ -127,7 +128,14 @@ class RenderedImages:
 
 class RenderProcess:
     """The simulation's side: starts the render process, whose images go to ``images`` (the
-    send end of the writer process's image pipe, closed here once the child holds it)."""
+    send end of the writer process's image pipe, closed here once the child holds it).
+
+    The simulation runs at most ``LEAD`` frames ahead of it (``request`` waits for its
+    acknowledgements, or its death): the files follow the simulation closely, as inline (a Ctrl-C
+    lands in the demonstration it interrupts, not in a backlog of frames), and the loop's time
+    includes what rendering holds it back by."""
+
+    LEAD = 4
 
     def __init__(self, images):
         import multiprocessing as mp
@@ -136,11 +144,30 @@ class RenderProcess:
 
         ctx = mp.get_context("spawn")
         receiver, self.conn = ctx.Pipe(duplex=False)
-        self.proc = ctx.Process(target=_render_main, args=(receiver, images), daemon=True, name="workbench-render")
+        self.acks, acks = ctx.Pipe(duplex=False)
+        self.proc = ctx.Process(target=_render_main, args=(receiver, images, acks), daemon=True,
+                                name="workbench-render")
         with _spawn_start_method():
             self.proc.start()
         receiver.close()  # the child holds the only read end: its EOF means we are gone
         images.close()  # ... and the only write end of the images: their EOF means it is gone
+        acks.close()
+        self.pending = 0  # render requests not acknowledged yet
+
+    def request(self, msg) -> bool:
+        """Send a render request once fewer than LEAD are pending; False if the process is gone."""
+        import multiprocessing.connection as mp_connection
+
+        while self.acks.poll() or self.pending >= self.LEAD:
+            if self.acks not in mp_connection.wait([self.acks, self.proc.sentinel]):
+                return False
+            try:
+                self.acks.recv()
+            except (EOFError, OSError):
+                return False
+            self.pending -= 1
+        self.pending += 1
+        return self.send(msg)
 
     def send(self, msg) -> bool:
         """False if the process is gone."""
@@ -163,3 +190,4 @@ class RenderProcess:
             self.send(("exit",))
             self.proc.join(timeout=30)
         self.conn.close()
+        self.acks.close()

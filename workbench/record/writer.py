@@ -208,15 +208,16 @@ class Writer:
         ``Cell(physics, cell, seed)``, as the simulation built its own."""
         if self.renderer is None:
             self.renderer = RenderProcess(self._images)
-        self._render_send(("open", portable(physics), portable(cell), seed))
+        self._render_send(self.renderer.send, ("open", portable(physics), portable(cell), seed))
 
     def render(self, step: int, state, cameras: list[str]) -> None:
         """Render ``cameras`` in the render process with the cell in ``state`` (its
         ``PoseState.read()``); put ``render.placeholder(camera)`` where each image belongs."""
-        self._render_send(("render", step, state, cameras))
+        self._render_send(self.renderer.request, ("render", step, state, cameras))
 
-    def _render_send(self, msg) -> None:
-        if self.render_failure is None and (not self.renderer.send(msg) or self.renderer.died()):
+    def _render_send(self, send, msg) -> None:
+        """``send(msg)`` (False: the render process is gone); a gone render process raises."""
+        if self.render_failure is None and (not send(msg) or self.renderer.died()):
             self.render_failure = RecordingError(
                 f"{self.renderer.died() or 'the render process is gone'} {self._where()}: the images from "
                 f"then on are missing, the files hold every other sample")
