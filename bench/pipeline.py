@@ -68,12 +68,14 @@ class LoopClock:
     """Wall seconds of the demos' tick loops (each teacher's ``run``), of the ``Cell.step`` calls
     inside them and their number, of the ``Sampler.sample`` calls (every topic at its rate; with
     ``record.render=inline`` the cameras with a rate too) and ``Sampler.capture`` calls (the
-    on-demand cameras a teacher reads) in them, of the writer's ``close_files`` after them, and
+    on-demand cameras a teacher reads) in them and, within the samples, of the waits for the render
+    process (``RenderProcess.request``: the simulation LEAD frames ahead), of the writer's
+    ``close_files`` after them, and
     the render processes' CPU seconds (read as each is shut down): wrappers installed by the
     bench, for the record stage only."""
 
     def __init__(self):
-        self.loop = self.physics = self.sample = self.capture = self.close = self.render_cpu = 0.0
+        self.loop = self.physics = self.sample = self.capture = self.wait = self.close = self.render_cpu = 0.0
         self.steps, self.inside = 0, False
 
     def _timed(self, fn, total: str, count: bool = False):
@@ -116,7 +118,7 @@ class LoopClock:
         clock = self
         step, record_demo = Cell.step, recorder.record_demo
         sample, capture = recorder.Sampler.sample, recorder.Sampler.capture
-        close_files, shutdown = Writer.close_files, RenderProcess.shutdown
+        close_files, shutdown, request = Writer.close_files, RenderProcess.shutdown, RenderProcess.request
 
         def timed_demo(cfg, demo, stem, writer, teacher, *args, **kwargs):
             cell_cfg, make = teacher
@@ -140,12 +142,13 @@ class LoopClock:
         Cell.step, recorder.record_demo = self._timed(step, "physics", count=True), timed_demo
         recorder.Sampler.sample, recorder.Sampler.capture = self._timed(sample, "sample"), self._timed(capture, "capture")
         Writer.close_files, RenderProcess.shutdown = timed_close, counted_shutdown
+        RenderProcess.request = self._timed(request, "wait")
         try:
             yield self
         finally:
             Cell.step, recorder.record_demo = step, record_demo
             recorder.Sampler.sample, recorder.Sampler.capture = sample, capture
-            Writer.close_files, RenderProcess.shutdown = close_files, shutdown
+            Writer.close_files, RenderProcess.shutdown, RenderProcess.request = close_files, shutdown, request
 
 
 def record_stage(args: list[str], run_dir: Path, render: str) -> dict:
@@ -168,7 +171,7 @@ def record_stage(args: list[str], run_dir: Path, render: str) -> dict:
     return {"wall": wall, "sim_cpu": own1 - own0, "writer_cpu": kids1 - kids0 - clock.render_cpu,
             "render_cpu": clock.render_cpu, "steps": steps, "sim_s": steps * float(cfg.physics.dt), "cfg": cfg,
             "loop": clock.loop, "loop_steps": clock.steps, "physics": clock.physics, "close": clock.close,
-            "sample": clock.sample, "capture": clock.capture}
+            "sample": clock.sample, "capture": clock.capture, "wait": clock.wait}
 
 
 def at_rest_steps_per_s(cfg, steps: int) -> float:
@@ -231,6 +234,7 @@ def main() -> None:
                              "physics_share": r["physics"] / r["loop"], "loop": r["loop"], "close": r["close"],
                              "physics_share_close": r["physics"] / (r["loop"] + r["close"]),
                              "sample_share": r["sample"] / r["loop"], "capture_share": r["capture"] / r["loop"],
+                             "wait_share": r["wait"] / r["loop"],
                              "writer_share": r["writer_cpu"] / r["wall"], "render_share": r["render_cpu"] / r["wall"]})
             else:
                 rows.append({"preset": preset, "stage": stage, **command_stage(cmd)})
@@ -240,17 +244,19 @@ def main() -> None:
           f"(share = bare time / loop time, the goal >= 0.8), close = waiting for the files after the loops "
           f"(+close: the share with that wait in the loop), "
           f"at rest = demo 0's cell as built stepped alone in this run; sample, capture: shares of the loop in "
-          f"Sampler.sample and Sampler.capture (the rest of the loop: the teacher's own code); writer, render: cores; "
+          f"Sampler.sample and Sampler.capture (the rest of the loop: the teacher's own code), wait: the part of "
+          f"sample waiting for the render process; writer, render: cores; "
           f"load {os.getloadavg()[0]:.1f}; work folder {work}")
     print(f"{'preset':20} {'stage':8} {'wall s':>6} {'CPU s':>6} {'sim s':>5} {'sim/wall':>8} {'steps/s':>7} "
-          f"{'loop':>6} {'bare':>6} {'share':>5} {'close s':>7} {'+close':>6} {'sample':>6} {'capture':>7} {'at rest':>7} "
+          f"{'loop':>6} {'bare':>6} {'share':>5} {'close s':>7} {'+close':>6} {'sample':>6} {'wait':>5} {'capture':>7} "
+          f"{'at rest':>7} "
           f"{'/rest':>5} {'writer':>6} {'render':>6}")
     for r in rows:
         line = f"{r['preset']:20} {r['stage']:8} {r['wall']:6.1f} {r['cpu']:6.1f}"
         if r["stage"] == "record":
             line += (f" {r['sim_s']:5.1f} {r['sim_s'] / r['wall']:8.2f} {r['steps_per_s']:7.0f} "
                      f"{r['loop_steps_per_s']:6.0f} {r['in_step_steps_per_s']:6.0f} {r['physics_share']:5.2f} "
-                     f"{r['close']:7.1f} {r['physics_share_close']:6.2f} {r['sample_share']:6.2f} "
+                     f"{r['close']:7.1f} {r['physics_share_close']:6.2f} {r['sample_share']:6.2f} {r['wait_share']:5.2f} "
                      f"{r['capture_share']:7.2f} {r['at_rest_steps_per_s']:7.0f} "
                      f"{r['steps_per_s'] / r['at_rest_steps_per_s']:5.2f} {r['writer_share']:6.2f} "
                      f"{r['render_share']:6.2f}")

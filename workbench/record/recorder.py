@@ -154,7 +154,8 @@ def record_demo(cfg, demo: int, stem: Path, writer: Writer, teacher, progress=No
     cell_seed = int(np.random.default_rng([seed, demo]).integers(2**31))
     cell = Cell(cfg.physics, cell_cfg, seed=cell_seed)
     try:
-        sampler = Sampler(cell, cfg.record.rates, writer, cfg.record.render)  # before the teacher moves anything
+        # before the teacher runs: with record.render=process its PoseState lists the bodies as built
+        sampler = Sampler(cell, cfg.record.rates, writer, cfg.record.render)
         teacher = make_teacher(cell, np.random.default_rng([seed, demo, 1]), stem)
         if hasattr(teacher, "capture"):  # a teacher that looks through on-demand cameras
             teacher.capture = sampler.capture
