@@ -140,18 +140,14 @@ class RenderProcess:
     def __init__(self, images):
         import multiprocessing as mp
 
-        from workbench.record.writer import _spawn_start_method
+        from workbench.record.writer import start_child
 
         ctx = mp.get_context("spawn")
         receiver, self.conn = ctx.Pipe(duplex=False)
         self.acks, acks = ctx.Pipe(duplex=False)
-        self.proc = ctx.Process(target=_render_main, args=(receiver, images, acks), daemon=True,
-                                name="workbench-render")
-        with _spawn_start_method():
-            self.proc.start()
-        receiver.close()  # the child holds the only read end: its EOF means we are gone
-        images.close()  # ... and the only write end of the images: their EOF means it is gone
-        acks.close()
+        # the child holds the only read end of the requests (its EOF means we are gone) and the only
+        # write ends of the images and the acknowledgements (their EOF means it is gone)
+        self.proc = start_child(_render_main, (receiver, images, acks), "workbench-render", (receiver, images, acks))
         self.pending = 0  # render requests not acknowledged yet
 
     def request(self, msg) -> bool:

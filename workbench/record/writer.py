@@ -144,13 +144,10 @@ class Writer:
         receiver, self.conn = ctx.Pipe(duplex=False)
         self.replies, sender = ctx.Pipe(duplex=False)
         images, self._images = ctx.Pipe(duplex=False)  # render process -> writer
-        self.proc = ctx.Process(target=_writer_main, args=(receiver, sender, images, queue_size), daemon=True,
-                                name="workbench-writer")
-        with _spawn_start_method():
-            self.proc.start()
-        receiver.close()  # the child holds the only read end: its EOF means we are gone
-        sender.close()  # ... and the only write end of the replies: their EOF means it is gone
-        images.close()
+        # the child holds the only read end of the samples (its EOF means we are gone) and the only
+        # write end of the replies (their EOF means it is gone)
+        self.proc = start_child(_writer_main, (receiver, sender, images, queue_size), "workbench-writer",
+                                (receiver, sender, images))
         self.renderer: RenderProcess | None = None  # started by the first open_render
         self.render_failure: RecordingError | None = None
         self.queue_size, self.batch_size, self.batch = queue_size, batch, []
@@ -327,6 +324,17 @@ class Writer:
 
     def __exit__(self, *exc):
         self.shutdown()
+
+
+def start_child(target, args: tuple, name: str, handed: tuple):
+    """A spawned daemon process running ``target(*args)``; ``handed``, the connections it holds
+    the ends of, are closed here once it has them."""
+    proc = mp.get_context("spawn").Process(target=target, args=args, daemon=True, name=name)
+    with _spawn_start_method():
+        proc.start()
+    for conn in handed:
+        conn.close()
+    return proc
 
 
 def ended_how(proc) -> str:
