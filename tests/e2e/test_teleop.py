@@ -89,17 +89,26 @@ ESCAPES = re.compile(rb"\x1b(\[[0-?]*[ -/]*[@-~]|[@-Z\\-_])")  # ANSI CSI sequen
 
 class Terminal:
     """The master side of a pty, drained all the time (a full pty would block the console); it
-    keeps the last TAIL bytes the console wrote and tells waiters each time more came."""
+    keeps the last TAIL bytes the console wrote and tells waiters each time more came. ``close``
+    stops the drain before it closes the descriptor: a drain still reading that number once it is
+    closed reads whatever file gets it next (it took the bytes of the .rrd the test then opened,
+    which then read as "not an RRD file" or as missing entities: seen under load, issue 18)."""
 
     TAIL = 1 << 16
 
     def __init__(self, fd: int):
         self.fd, self.tail = fd, b""
-        self.more = threading.Condition()
-        threading.Thread(target=self._drain, daemon=True).start()
+        self.more, self.stop = threading.Condition(), threading.Event()
+        self.drain = threading.Thread(target=self._drain, daemon=True)
+        self.drain.start()
+
+    def close(self) -> None:
+        self.stop.set()
+        self.drain.join()
+        os.close(self.fd)
 
     def _drain(self) -> None:
-        while True:
+        while not self.stop.is_set():
             try:
                 if select.select([self.fd], [], [], 0.2)[0]:
                     data = os.read(self.fd, 65536)
@@ -166,7 +175,7 @@ def test_console_in_a_real_terminal_keeps_the_demonstration_when_stopped(tmp_pat
         terminal.wait_for(b"demonstrations in", 120)
     finally:
         code = _exit_code(pid)
-        os.close(fd)
+        terminal.close()
     assert code == 0
     run = json.loads((run_dir / "run.json").read_text())
     assert [d["outcome"] for d in run["demos"]] == ["interrupted"] and run["interrupted"]
@@ -180,14 +189,8 @@ def test_console_in_a_real_terminal_keeps_the_demonstration_when_stopped(tmp_pat
         assert len(list(rec.messages("/demo/state"))) == 2  # t = 0 and after the jog
     check = subprocess.run([str(VENV_BIN / "rerun"), "mcap", "check", str(mcap)], capture_output=True, text=True)
     assert check.returncode == 0, check.stdout
-    rrd = mcap.with_suffix(".rrd")
-    store = rr.chunk.RrdReader(rrd).stream().collect()
-    # seen once in a loaded `make test` (load ~7-10, both cases): the .rrd held no /teleop/input, once
-    # no step timeline at all, while the MCAP was complete; not reproduced alone. What it holds, if so:
-    held = (f"{rrd.stat().st_size} bytes, holding:\n{store.summary()[-3000:]}\nthe console's last output: "
-            f"{ESCAPES.sub(b'', terminal.tail)[-600:]!r}")
-    schema = store.schema()
-    assert "/teleop/input" in schema.entity_paths() and "step" in [c.name for c in schema.index_columns()], held
+    schema = rr.chunk.RrdReader(mcap.with_suffix(".rrd")).stream().collect().schema()
+    assert "/teleop/input" in schema.entity_paths() and "step" in [c.name for c in schema.index_columns()]
 
 
 def _free_port() -> int:
