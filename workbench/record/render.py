@@ -14,10 +14,14 @@ it exits when asked or when the simulation's end of its pipe closes.
 
 from __future__ import annotations
 
+import multiprocessing as mp
+import multiprocessing.connection as mp_connection
 import queue
 import signal
 import threading
 import traceback
+
+from workbench.record.children import drain, ended_how, start_child
 
 RENDERED = "rendered"  # the key of a payload whose image the render process sends the writer
 
@@ -55,10 +59,10 @@ def _render_main(requests, images, acks) -> None:
     from workbench.cell import Cell  # here: the spawned child imports the simulator only now
     from workbench.cell.mirror import PoseState
     from workbench.config import CellConfig, PhysicsConfig
-    from workbench.record.writer import _drain, encode_image
+    from workbench.record.writer import encode_image
 
     inbox: queue.Queue = queue.Queue()  # emptied at once: the simulation's sends never wait on a render
-    threading.Thread(target=_drain, args=(requests, inbox), daemon=True).start()
+    threading.Thread(target=drain, args=(requests, inbox, [("close",), ("exit",)]), daemon=True).start()
     mirror = state = None
     try:
         while True:
@@ -99,16 +103,8 @@ class RenderedImages:
     def __init__(self, conn):
         self.inbox: queue.Queue = queue.Queue()
         self.gone = False
-        threading.Thread(target=self._drain, args=(conn,), daemon=True).start()
-
-    def _drain(self, conn) -> None:
-        while True:
-            try:
-                msg = conn.recv()
-            except (EOFError, OSError):  # the render process is gone (or never started)
-                self.inbox.put(None)
-                return
-            self.inbox.put(msg)
+        # EOF: the render process is gone (or never started)
+        threading.Thread(target=drain, args=(conn, self.inbox, [None]), daemon=True).start()
 
     def take(self, camera: str, step: int) -> dict | None:
         """The encoded image of ``camera`` at ``step``; None once the render process is gone (the
@@ -138,10 +134,6 @@ class RenderProcess:
     LEAD = 4
 
     def __init__(self, images):
-        import multiprocessing as mp
-
-        from workbench.record.writer import start_child
-
         ctx = mp.get_context("spawn")
         receiver, self.conn = ctx.Pipe(duplex=False)
         self.acks, acks = ctx.Pipe(duplex=False)
@@ -152,8 +144,6 @@ class RenderProcess:
 
     def request(self, msg) -> bool:
         """Send a render request once fewer than LEAD are pending; False if the process is gone."""
-        import multiprocessing.connection as mp_connection
-
         while self.acks.poll() or self.pending >= self.LEAD:
             if self.acks not in mp_connection.wait([self.acks, self.proc.sentinel]):
                 return False
@@ -175,8 +165,6 @@ class RenderProcess:
 
     def died(self) -> str | None:
         """How the process ended (None while it runs)."""
-        from workbench.record.writer import ended_how
-
         if self.proc.is_alive():
             return None
         return f"the render process (pid {self.proc.pid}) died ({ended_how(self.proc)})"

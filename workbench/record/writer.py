@@ -13,13 +13,13 @@ import queue
 import signal
 import threading
 import traceback
-from contextlib import contextmanager
 from pathlib import Path
 
 import cv2
 import numpy as np
 
 from workbench.errors import RecordingError
+from workbench.record.children import drain, ended_how, start_child
 from workbench.record.mcap_sink import McapSink
 from workbench.record.render import RENDERED, RenderedImages, RenderProcess, portable
 from workbench.record.rerun_sink import RerunSink
@@ -38,21 +38,6 @@ def _open_sink(spec: dict):
     spec = dict(spec)
     kind = spec.pop("type")
     return McapSink(**spec) if kind == "mcap" else RerunSink(**spec)
-
-
-def _drain(conn, inbox: queue.Queue) -> None:
-    """Writer-side reader thread: empties the pipe at once, so the simulation's sends return as
-    soon as the bytes are copied. EOF (the recorder died) becomes a final close."""
-    while True:
-        try:
-            msg = conn.recv()
-        except (EOFError, OSError):
-            inbox.put(("close",))
-            inbox.put(("exit",))
-            return
-        inbox.put(msg)
-        if msg[0] == "exit":
-            return
 
 
 def _rss() -> int:
@@ -75,7 +60,8 @@ def _writer_main(conn, replies, images, queue_size: int) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
     inbox: queue.Queue = queue.Queue(maxsize=queue_size)  # full -> the pipe fills -> the sim waits
-    threading.Thread(target=_drain, args=(conn, inbox), daemon=True).start()
+    # EOF (the recorder died) becomes a final close
+    threading.Thread(target=drain, args=(conn, inbox, [("close",), ("exit",)]), daemon=True).start()
     rendered = RenderedImages(images)
     replies.send(("ready", None))
     sinks: list = []
@@ -214,10 +200,12 @@ class Writer:
 
     def _render_send(self, send, msg) -> None:
         """``send(msg)`` (False: the render process is gone); a gone render process raises."""
-        if self.render_failure is None and (not send(msg) or self.renderer.died()):
-            self.render_failure = RecordingError(
-                f"{self.renderer.died() or 'the render process is gone'} {self._where()}: the images from "
-                f"then on are missing, the files hold every other sample")
+        if self.render_failure is None:
+            sent = send(msg)
+            how = self.renderer.died() or (None if sent else "the render process is gone")
+            if how is not None:
+                self.render_failure = RecordingError(f"{how} {self._where()}: the images from then on are "
+                                                     "missing, the files hold every other sample")
         if self.render_failure is not None:
             raise self.render_failure
 
@@ -324,39 +312,3 @@ class Writer:
 
     def __exit__(self, *exc):
         self.shutdown()
-
-
-def start_child(target, args: tuple, name: str, handed: tuple):
-    """A spawned daemon process running ``target(*args)``; ``handed``, the connections it holds
-    the ends of, are closed here once it has them."""
-    proc = mp.get_context("spawn").Process(target=target, args=args, daemon=True, name=name)
-    with _spawn_start_method():
-        proc.start()
-    for conn in handed:
-        conn.close()
-    return proc
-
-
-def ended_how(proc) -> str:
-    """How a child process ended: killed by a signal, an exit code, or its pipe closed."""
-    proc.join(timeout=1.0)
-    code = proc.exitcode
-    return (f"killed by {signal.Signals(-code).name}" if code is not None and code < 0 else
-            f"exit code {code}" if code is not None else "its pipe closed")
-
-
-@contextmanager
-def _spawn_start_method():
-    """A spawned child inherits the parent's *global* start method; inside a joblib (loky) worker
-    that is 'loky', which the child cannot resolve. Present 'spawn' while starting the writer."""
-    current = mp.get_start_method(allow_none=True)
-    if current in (None, "fork", "spawn", "forkserver"):
-        yield
-        return
-    mp.set_start_method("spawn", force=True)
-    try:
-        yield
-    finally:
-        mp.set_start_method(current, force=True)
-
-
