@@ -9,7 +9,7 @@ import pytest
 
 from workbench.control.stiffness import ForceConstraint, compliant_step, force_constraint_factor
 from workbench.experiments.precision.action_models import Action
-from workbench.experiments.precision.execution import force_references, force_sigma, starts_leaving
+from workbench.experiments.precision.execution import at_rest, force_references, force_sigma, starts_leaving
 from workbench.learn.coupled import CoupledGMR
 from workbench.learn.seds import SEDS
 
@@ -81,3 +81,27 @@ def test_pressing_for_the_demonstrated_preload_holds_the_needle(move_out):
     path, felt, done = execute(move_out, leaving=False)
     assert done is None
     assert np.abs(path[:, 2]).max() <= 5.0 and felt[-1][2] > 0.0
+
+
+def test_a_descent_dithering_by_one_count_against_a_contact_is_at_rest():
+    """The stall measured on the oblique cell (execution 0's compliant insertion, README "The oblique
+    mid view"): the sleeve on the chamfer, a contact of 1.69 mN/µm, f_r = 0 with σ_f at its floor
+    and the DS's next state 93 µm below. Eq. 13's force term gives way by under a count and the
+    DS step, through eq. 14's small Γ, pushes back by over one: the 1 µm stage alternates between
+    two counts for ever, and no single step is a move below ε. at_rest takes it as rest once its
+    window holds the two counts; a creep of a count per step is not rest."""
+    k, surface = 1.69, 4.6  # mN/µm, µm: 7.8 mN at z = 0, 9.5 mN at z = -1 (as measured)
+    z, readings, rested = 0.0, [], []
+    for _ in range(20):
+        readings.append(np.array([0.0, 0.0, z]))
+        rested.append((at_rest(readings, 1.0, 1.0, 0), at_rest(readings, 1.0, 1.0, 4)))
+        f = np.array([0.0, 0.0, k * max(0.0, surface - z)])
+        gamma = force_constraint_factor(f, FLOOR)
+        z = float(np.round(compliant_step([0, 0, z], [0, 0, z - 93.0], f, np.zeros(3), gamma, LAMBDA))[2])
+    assert sorted({r[2] for r in readings}) == [-1.0, 0.0]
+    assert np.all(np.abs(np.diff([r[2] for r in readings])) == 1.0)  # a count every step
+    assert not any(single for single, _ in rested)  # the one-step test alone: a 200-step stall
+    assert [windowed for _, windowed in rested][:5] == [False, False, False, True, True]
+    creep = [np.array([0.0, 0.0, -float(t)]) for t in range(10)]
+    assert not any(at_rest(creep[:n], 1.0, 1.0, 4) for n in range(1, 11))
+    assert at_rest([np.zeros(3), np.zeros(3)], 1.0, 1.0, 4)  # no move: at rest at once, as before

@@ -66,6 +66,7 @@ class PrecisionEvaluateConfig:
     stages: int = 0  # actions of the skill's FSM to run; 0 = all
     stop_threshold: float = 0.3  # ε: an image feature guided action stops when ||ξ(t+1) - ξ(t)|| < ε px
     stop_threshold_um: float = 1.0  # ε of force constrained actions, µm
+    rest_window: int = 4  # readings: a force constrained motion is also at rest when its last readings lie within one encoder count (execution.at_rest); < 3 = off
     max_steps: int = 200  # per action
     perturb_step: int = 9  # at this step of the pose alignment object 2 is lifted suddenly (Fig. 9); -1 = never
     perturb_lift: float = 0.15  # mm

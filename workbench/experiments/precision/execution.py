@@ -113,6 +113,22 @@ def force_references(action, method, x, f, floor: float, leaving: bool = False) 
     return x_next, gamma, f_ref, force_sigma(cov_next, floor)
 
 
+def at_rest(readings, epsilon: float, resolution: float, window: int) -> bool:
+    """Whether a stage's motion has come to rest, from its encoder readings (oldest first): the
+    last step moved less than ``epsilon``, or the last ``window`` readings lie within one
+    ``resolution`` count of each other on every axis. The second is rest within what the stage
+    resolves: a command rounded to the resolution can dither by one count against a contact (eq.
+    13's force term giving way by less than a count, the DS step pushing back by more), which no
+    single step's move below ``epsilon`` shows. ``window`` < 3 turns it off."""
+    r = np.asarray(readings, float)
+    if len(r) >= 2 and np.linalg.norm(r[-1] - r[-2]) < epsilon:
+        return True
+    if window < 3 or len(r) < window:
+        return False
+    last = r[-window:]
+    return bool(np.all(last.max(axis=0) - last.min(axis=0) <= resolution * (1.0 + 1e-9)))
+
+
 def starts_leaving(action, floor: float) -> bool:
     """Whether the learned action starts in a contact its motion leaves (``leaves_contact``), judged
     at its start state ξm = 0 (x = −ξm*): the DS's first step against the desired force there."""
@@ -216,21 +232,22 @@ class SkillExecutor:
         m = cell.manipulators[mover]
         method = modulation(ev.stiffness_method, action)
         tare = self.tare
-        start, target, ref, previous = encoders(m) * 1e3, np.asarray(action.target), {}, None  # µm
+        start, target, ref, readings = encoders(m) * 1e3, np.asarray(action.target), {}, []  # µm
+        resolution = max(s.resolution for s in m.servos[:3]) * 1e3  # µm: one encoder count
         leaving = starts_leaving(action, ev.force_floor)  # a move-out: its start preload is not pressed for
         for t in range(ev.max_steps):
             xi_m, f = encoders(m) * 1e3 - start, world_force(cell, tare) * 1e3  # µm, mN
             x = xi_m - target
             x_next, gamma, f_ref, sigma_next = force_references(action, method, x, f, ev.force_floor, leaving)
             log.state({"m": (start + xi_m) * 1e-6, "f": f * 1e-3}, gamma=gamma.tolist(), **ref)
-            # done when the DS has converged, or the motion has come to rest against its constraint: in
-            # contact, the force opposing the DS step (a needle on the module's top; not a needle
-            # lifting off it, which the contact force pushes the DS's way)
-            resting = previous is not None and np.linalg.norm(xi_m - previous) < ev.stop_threshold_um
+            # done when the DS has converged, or the motion has come to rest (at_rest) against its
+            # constraint: in contact, the force opposing the DS step (a needle on the module's top;
+            # not a needle lifting off it, which the contact force pushes the DS's way)
+            readings.append(xi_m)
+            resting = at_rest(readings, ev.stop_threshold_um, resolution, ev.rest_window)
             against = np.abs(f).max() >= ev.force_floor and f @ (x_next - x) < 0
             if np.linalg.norm(x_next - x) < ev.stop_threshold_um or (resting and against):
                 return {"ok": True, "steps": t, "final_um": xi_m.tolist(), "force_mN": f.tolist()}
-            previous = xi_m
             command = start + compliant_step(xi_m, x_next + target, f, f_ref, gamma, ev.stiffness)  # µm
             ref = {"ref_m": ((start + x_next + target) * 1e-6).tolist(), "ref_f": (f_ref * 1e-3).tolist(),
                    "sigma_f": (sigma_next * 1e-3).tolist()}
