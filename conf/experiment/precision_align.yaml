@@ -4,7 +4,7 @@
 # 7 + 7); `workbench learn` fits the actions (SEDS + coupled GMR), `workbench evaluate` executes the
 # pose alignment by Algorithm 2 (Table I, Fig. 9), `workbench report` writes Fig. 8 and Table I.
 defaults:
-  - override /cell: precision
+  - override /cell: precision_oblique  # the mid view 10° down, as Fig. 1 (README, "The oblique mid view"); cell=precision: level
   - override /demo: precision
 
 name: precision_align
