@@ -47,7 +47,7 @@ def ended_how(proc) -> str:
 @contextmanager
 def _spawn_start_method():
     """A spawned child inherits the parent's *global* start method; inside a joblib (loky) worker
-    that is 'loky', which the child cannot resolve. Present 'spawn' while starting the writer."""
+    that is 'loky', which the child cannot resolve. Present 'spawn' while starting a child."""
     current = mp.get_start_method(allow_none=True)
     if current in (None, "fork", "spawn", "forkserver"):
         yield
@@ -57,5 +57,3 @@ def _spawn_start_method():
         yield
     finally:
         mp.set_start_method(current, force=True)
-
-

@@ -20,6 +20,7 @@ import queue
 import signal
 import threading
 import traceback
+from dataclasses import fields
 
 from workbench.record.children import drain, ended_how, start_child
 
@@ -37,8 +38,6 @@ def portable(node) -> dict:
 def generic(values: dict, schema: type):
     """``values`` on the generic ``schema`` (``CellConfig``, ``PhysicsConfig``): the keys it has,
     all a cell reads (an experiment's own nodes are not the cell's)."""
-    from dataclasses import fields
-
     from omegaconf import OmegaConf
 
     names = {f.name for f in fields(schema)}

@@ -120,7 +120,7 @@ def at_rest(readings, epsilon: float, resolution: float, window: int) -> bool:
     resolves: a command rounded to the resolution can dither by one count against a contact (eq.
     13's force term giving way by less than a count, the DS step pushing back by more), which no
     single step's move below ``epsilon`` shows. ``window`` < 3 turns it off."""
-    r = np.asarray(readings, float)
+    r = np.asarray(readings[-max(window, 2):], float)  # only the readings the tests look at
     if len(r) >= 2 and np.linalg.norm(r[-1] - r[-2]) < epsilon:
         return True
     if window < 3 or len(r) < window:
