@@ -159,11 +159,12 @@ def test_bash_completes_verbs_groups_and_keys():
     # Hydra's protocol (its own script asks `workbench -sc query=bash`, with `=` kept in the words)
     hydra = subprocess.run([str(VENV_BIN / "workbench"), "-sc", "query=bash"], capture_output=True, text=True,
                            timeout=120, env={**os.environ, "COMP_LINE": "workbench record cell=pre"})
-    assert hydra.returncode == 0 and hydra.stdout.split() == ["cell=precision", "cell=precision_oblique"]
+    assert hydra.returncode == 0 and hydra.stdout.split() == ["cell=precision", "cell=precision_fine", "cell=precision_oblique"]
     from workbench.cli.completion import candidates
 
     # learn / evaluate / report / export: experiment=X is the newest run of X
-    assert candidates(["learn"], "experiment=precision_") == ["experiment=precision_align", "experiment=precision_coil"]
+    assert candidates(["learn"], "experiment=precision_") == ["experiment=precision_align", "experiment=precision_align_fine",
+                                                                "experiment=precision_coil"]
     install = _run("record", "--shell-completion", "install=bash")
     assert install.returncode == 0 and "complete -o default -F _workbench workbench" in install.stdout
 

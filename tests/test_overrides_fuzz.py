@@ -31,9 +31,10 @@ from tests.conftest import VENV_BIN, make_config
 from workbench.cli import check_composed, composition_error, precheck, sweeps, user_error
 
 FUZZ_EXAMPLES = int(os.environ.get("WORKBENCH_FUZZ_EXAMPLES", "300"))
-GROUPS = {"cell": ["gantry", "modular", "precision", "precision_oblique"],
+GROUPS = {"cell": ["gantry", "modular", "precision", "precision_oblique", "precision_fine"],
           "demo": ["pick_insert", "amp", "precision"],
-          "experiment": ["pick_insert", "amp_hmm", "precision_align", "precision_coil", "insertion_stiffness"]}
+          "experiment": ["pick_insert", "amp_hmm", "precision_align", "precision_align_fine", "precision_coil",
+                         "insertion_stiffness"]}
 
 
 def _leaves(node, prefix=""):

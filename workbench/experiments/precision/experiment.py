@@ -20,7 +20,7 @@ class Precision(Experiment):
     config = {"demo": (PrecisionSkillConfig,), "learn": (PrecisionLearnConfig,),
               "evaluate": (PrecisionEvaluateConfig,), "precision": (PrecisionDemoConfig,)}
     workflow_module = "workbench.experiments.precision.workflow"
-    conf_presets = ("precision_align", "precision_coil", "insertion_stiffness")
+    conf_presets = ("precision_align", "precision_align_fine", "precision_coil", "insertion_stiffness")
 
     def protocols(self):
         # full: the presets' defaults (14 sleeve-cavity demos, 3 executions; 4 coil demos; 10
