@@ -50,6 +50,15 @@ def precision_cell(*overrides: str) -> Cell:
     return cell
 
 
+def at_home(*overrides: str):
+    """A module fixture's body: the precision cell (with ``overrides``), its home gap measured,
+    closed after."""
+    cell = precision_cell(*overrides)
+    home_gap(cell)
+    yield cell
+    cell.close()
+
+
 def home_gap(cell: Cell) -> float:
     """Gap (mm) between the sleeve's bottom and the cavity's top with m1 and m3 at home: measured
     on the first call (on a fresh cell), then remembered on the cell."""
@@ -184,10 +193,7 @@ def error(feature: F.Feature, truth: F.Feature) -> np.ndarray:
 
 @pytest.fixture(scope="module")
 def cell():
-    c = precision_cell()
-    home_gap(c)
-    yield c
-    c.close()
+    yield from at_home()
 
 
 @pytest.fixture(scope="module")

@@ -23,10 +23,7 @@ TOLERANCE = {("side", "sleeve"): (0.45, 1.25, 0.02), ("side", "cavity"): (0.2, 1
 
 @pytest.fixture(scope="module")
 def fine():
-    cell = scene.precision_cell("cell=precision_fine")
-    scene.home_gap(cell)
-    yield cell
-    cell.close()
+    yield from scene.at_home("cell=precision_fine")
 
 
 def um_per_px(camera, at, across) -> float:

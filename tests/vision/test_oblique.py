@@ -19,10 +19,7 @@ POSES = [(0.0, 0.0, 1.0, 0.0, 0.0), (-0.8, 0.9, 1.3, 0.6, -0.8), (0.7, -1.1, 1.6
 
 @pytest.fixture(scope="module")
 def oblique():
-    cell = scene.precision_cell("cell=precision_oblique")
-    scene.home_gap(cell)
-    yield cell
-    cell.close()
+    yield from scene.at_home("cell=precision_oblique")
 
 
 def test_eq_11_ties_v1_to_u1_in_the_oblique_view(oblique, config):
