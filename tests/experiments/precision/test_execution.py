@@ -105,3 +105,16 @@ def test_a_descent_dithering_by_one_count_against_a_contact_is_at_rest():
     creep = [np.array([0.0, 0.0, -float(t)]) for t in range(10)]
     assert not any(at_rest(creep[:n], 1.0, 1.0, 4) for n in range(1, 11))
     assert at_rest([np.zeros(3), np.zeros(3)], 1.0, 1.0, 4)  # no move: at rest at once, as before
+
+
+def test_a_descent_cycling_around_three_counts_is_at_rest():
+    """The stall measured over seed 1's demonstrations (execution 4's compliant insertion, 200 steps,
+    README "Measured"): the 1 µm stage settling onto the chamfer, then cycling through -4103,
+    -4102, -4101 µm against 7.7-11.2 mN for ever, two counts wide. at_rest takes it as rest when the
+    cycle first comes back (the 4th reading of it); not the settling before it, a count or two a step."""
+    z = [-4109, -4107, -4105, -4104, -4103, -4102, -4101, -4103, -4102, -4101, -4103, -4102]  # µm, steps 20-31
+    readings = [np.array([-16.0, 14.0, float(v)]) for v in z]
+    rested = [at_rest(readings[:n], 1.0, 1.0, 4) for n in range(1, len(z) + 1)]
+    assert rested.index(True) == 7 and all(rested[7:])  # step 27: back on -4103 of step 24
+    assert not any(at_rest(readings[:n], 1.0, 1.0, 0) for n in range(1, len(z) + 1))  # no step < ε
+

@@ -115,18 +115,21 @@ def force_references(action, method, x, f, floor: float, leaving: bool = False) 
 
 def at_rest(readings, epsilon: float, resolution: float, window: int) -> bool:
     """Whether a stage's motion has come to rest, from its encoder readings (oldest first): the
-    last step moved less than ``epsilon``, or the last ``window`` readings lie within one
-    ``resolution`` count of each other on every axis. The second is rest within what the stage
-    resolves: a command rounded to the resolution can dither by one count against a contact (eq.
-    13's force term giving way by less than a count, the DS step pushing back by more), which no
-    single step's move below ``epsilon`` shows. ``window`` < 3 turns it off."""
+    last step moved less than ``epsilon``; or, over the last ``window`` readings, the stage stays
+    within one ``resolution`` count on every axis, or its last reading is back on the count of one
+    two or more steps before. Both are rest within what the stage resolves: a command rounded to
+    the resolution can cycle against a contact (eq. 13's force term giving way by less than a
+    count, the DS step pushing back by more), between two counts or around three, which no single
+    step's move below ``epsilon`` shows; a creep onwards never comes back. ``window`` < 3 turns
+    them off."""
     r = np.asarray(readings[-max(window, 2):], float)  # only the readings the tests look at
     if len(r) >= 2 and np.linalg.norm(r[-1] - r[-2]) < epsilon:
         return True
     if window < 3 or len(r) < window:
         return False
-    last = r[-window:]
-    return bool(np.all(last.max(axis=0) - last.min(axis=0) <= resolution * (1.0 + 1e-9)))
+    if np.all(r.max(axis=0) - r.min(axis=0) <= resolution * (1.0 + 1e-9)):  # a one-count box
+        return True
+    return any(np.all(np.abs(r[-1] - r[-1 - k]) < 0.5 * resolution) for k in range(2, window))  # a cycle
 
 
 def starts_leaving(action, floor: float) -> bool:
