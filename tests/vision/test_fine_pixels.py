@@ -10,6 +10,8 @@ import pytest
 
 from tests.vision import test_features as scene
 from tests.vision.test_oblique import POSES
+from workbench.experiments.precision.table1 import pixel_um
+from workbench.vision.epipolar import projection
 
 pytestmark = pytest.mark.slow  # 1600 x 1200 renders: ~1-2 s an image
 
@@ -26,16 +28,10 @@ def fine():
     yield from scene.at_home("cell=precision_fine")
 
 
-def um_per_px(camera, at, across) -> float:
-    """The object-space pixel size at world point ``at``: 1 mm along ``across`` in pixels."""
-    uv = camera.project(np.array([at, np.add(at, across)], float))
-    return 1000.0 / float(np.hypot(*(uv[1] - uv[0])))
-
-
 def test_the_state_views_pixels_are_the_papers(fine):
-    end = fine.parts["cavity"].pose()[0]
-    side = um_per_px(fine.cameras["side"], end, (1.0, 0.0, 0.0))  # the side view looks along +y
-    mid = um_per_px(fine.cameras["mid"], end, (0.0, 1.0, 0.0))  # the mid view along +x, 10° down
+    """As Table I converts its pixels to µm: at the cavity's end, depth over focal length."""
+    end = np.asarray(fine.parts["cavity"].pose()[0], float)
+    side, mid = (pixel_um(projection(fine.cameras[v]), end) for v in scene.VIEWS)
     for size in (side, mid):
         assert PAPER_UM[0] <= size <= PAPER_UM[1], (side, mid)
     assert side == pytest.approx(4.77, abs=0.03) and mid == pytest.approx(4.86, abs=0.03)

@@ -117,4 +117,3 @@ def test_a_descent_cycling_around_three_counts_is_at_rest():
     rested = [at_rest(readings[:n], 1.0, 1.0, 4) for n in range(1, len(z) + 1)]
     assert rested.index(True) == 7 and all(rested[7:])  # step 27: back on -4103 of step 24
     assert not any(at_rest(readings[:n], 1.0, 1.0, 0) for n in range(1, len(z) + 1))  # no step < ε
-
